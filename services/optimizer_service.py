@@ -38,37 +38,67 @@ log = logging.getLogger("rotoropt.optimizer")
 LEASE = "optimizer"
 
 
+#: What a phase evaluates: an EGO run, the baseline blade, or a W_alpha sweep.
+ROLES = ("ego", "baseline", "sweep")
+#: The W_alpha settings of the paper's sweeps (sections IV.C and IV.D).
+PAPER_W_ALPHA = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
 @dataclass(frozen=True)
 class Phase:
-    """One EGO run of a study.
+    """One step of a study: an EGO run, the baseline, or a sweep of W_alpha.
 
-    ``group`` indexes the control setting: phases of one group share their
-    evaluations (and the group's initial design). ``weight`` is W of the
+    ``group`` indexes the evaluations that an EGO run is told: phases of one
+    group share their evaluations (and the group's initial design); the
+    baseline and every sweep have a group of their own. ``weight`` is W of the
     weighted sum of two objectives, None for Pareto EGO or one objective.
+    ``role`` is one of :data:`ROLES`: ``"baseline"`` evaluates the baseline
+    blade (the reference of every reduction; with ``control`` for the
+    baseline's controlled points of Fig. 7), ``"sweep"`` adds the flap with
+    the control's W_alpha to the best designs of group 0 (sequential: the
+    passive Pareto designs; combined: the combined Pareto designs, the paper's
+    local search).
     """
 
     index: int
     group: int
     control: dict | None
     weight: float | None
+    role: str = "ego"
+    w_alpha: float | None = None
 
 
 def plan(spec: StudySpec) -> list[Phase]:
-    """The EGO runs of a study, in order."""
-    if spec.problem == "rotor" and spec.kind == "sequential":
-        controls = [{"mode": "hhc", "w_alpha": w} for w in (spec.w_alpha or [1.0])]
-    elif spec.problem == "rotor" and spec.kind == "combined":
-        controls = [{"mode": "hhc"}]
-    else:
-        controls = [None]
+    """The steps of a study, in order.
+
+    Analytic problems: the EGO runs. Rotor: the baseline blade first, then the
+    EGO runs (passive and sequential: uncontrolled, over the 15 blade
+    variables; combined: controlled, with W_alpha the 16th variable), then for
+    sequential and combined one sweep per W_alpha setting, and for sequential
+    the baseline blade under control at the same settings.
+    """
     two = len(spec.objective_names()) == 2
     weights: list[float | None] = []
     for method in spec.method if two else ["single"]:
         weights.extend(spec.weights if method == "weighted-sum" else [None])
-    phases = []
-    for group, control in enumerate(controls):
-        for weight in weights:
-            phases.append(Phase(len(phases), group, control, weight))
+    rotor = spec.problem == "rotor" and spec.kind != "single"
+    control = {"mode": "hhc"} if spec.problem == "rotor" and spec.kind == "combined" else None
+    phases: list[Phase] = []
+
+    def add(group, control, weight, role, w_alpha=None) -> None:
+        phases.append(Phase(len(phases), group, control, weight, role, w_alpha))
+
+    if rotor:
+        add(1, None, None, "baseline")
+    for weight in weights:
+        add(0, control, weight, "ego")
+    if rotor and spec.kind in ("sequential", "combined"):
+        for w in spec.w_alpha or PAPER_W_ALPHA:
+            w = float(w)
+            hhc = control or {"mode": "hhc", "w_alpha": w}
+            add(max(p.group for p in phases) + 1, hhc, None, "sweep", w)
+            if spec.kind == "sequential":
+                add(max(p.group for p in phases) + 1, hhc, None, "baseline", w)
     return phases
 
 
@@ -123,14 +153,73 @@ class Driver:
         )
         self.objectives = spec.objective_names()
         self.phases = plan(spec)
-        n_groups = self.phases[-1].group + 1
+        ego_phases = [p for p in self.phases if p.role == "ego"]
+        n_groups = len({p.group for p in ego_phases})
         spare = max(0, spec.budget - n_groups * spec.initial_samples)
-        self.phase_budget = [spare // len(self.phases)] * len(self.phases)
-        self.phase_budget[-1] += spare - sum(self.phase_budget)
+        self.phase_budget = {p.index: spare // len(ego_phases) for p in ego_phases}
+        self.phase_budget[ego_phases[-1].index] += spare - sum(self.phase_budget.values())
 
     def initial_design(self, group: int) -> np.ndarray:
         ego = EGO(self.space, seed=self.spec.seed + group)
         return ego.initial_design(self.spec.initial_samples)
+
+    def baseline_design(self) -> np.ndarray:
+        """The baseline blade as one row (physical units; W_alpha from the control)."""
+        from simulator.design import W_ALPHA, baseline_design
+
+        base = {**baseline_design(), W_ALPHA.name: W_ALPHA.baseline}
+        return np.array([[base[n] for n in self.space.names]])
+
+    def best_designs(self, evaluations: list[Evaluation]) -> list[Evaluation]:
+        """The feasible non-dominated evaluations of group 0, at most ``sweep_designs``.
+
+        When the front has more, they are taken evenly spaced along it (sorted
+        by the first objective, both ends included). Identical designs count once.
+        """
+        rows = [
+            e
+            for e in evaluations
+            if self.phases[e.phase].group == 0 and _feasible(e, self.objectives)
+        ]
+        if not rows:
+            return []
+        Y = np.array([objective_vector(e, self.objectives) for e in rows])
+        front = [rows[i] for i in np.flatnonzero(non_dominated(Y))]
+        unique = {}
+        for e in sorted(front, key=lambda e: (objective_vector(e, self.objectives)[0], e.id)):
+            unique.setdefault(e.design_hash, e)
+        front = list(unique.values())
+        n = self.spec.sweep_designs
+        if len(front) > n:
+            front = [front[i] for i in np.unique(np.round(np.linspace(0, len(front) - 1, n)))
+                     .astype(int)]
+        return front
+
+    def fixed_rows(self, evaluations: list[Evaluation], phase: Phase) -> np.ndarray:
+        """What a baseline or sweep phase still has to evaluate (none once it is done).
+
+        A sweep evaluates the best designs of group 0 with the phase's W_alpha
+        (it starts once every EGO run has ended, so it comes after them in
+        :func:`plan`). A row that the study already holds (a combined design
+        found at that very W_alpha) is not evaluated again.
+        """
+        if any(e.phase == phase.index for e in evaluations):
+            return np.empty((0, len(self.space.names)))
+        if phase.role == "baseline":
+            X = self.baseline_design()
+        else:
+            rows = self.best_designs(evaluations)
+            X = np.array([[e.design[n] for n in self.space.names] for e in rows])
+            X = X.reshape(len(rows), len(self.space.names))
+            if "w_alpha" in self.space.names:
+                X[:, self.space.names.index("w_alpha")] = phase.w_alpha
+        held = {e.design_hash for e in evaluations}
+        keep = [
+            design_hash(self.spec.problem, design_dict(self.space.names, x), self.spec.config,
+                        phase.control) not in held
+            for x in X
+        ]
+        return X[np.array(keep, dtype=bool)] if len(X) else X
 
     def _constraint_names(self, rows: list[Evaluation]) -> tuple[str, ...]:
         for row in rows:
@@ -169,14 +258,26 @@ class Driver:
         return ego
 
     def next(self, evaluations: list[Evaluation], batch_size: int) -> Proposal | str:
-        """The next batch to evaluate, or the reason the study is finished."""
-        total = len(evaluations)
+        """The next batch to evaluate, or the reason the study is finished.
+
+        The EGO runs share ``budget``; the baseline and the sweeps come on top.
+        """
+        total = sum(1 for e in evaluations if self.phases[e.phase].role == "ego")
+        budget_hit = False
         for phase in self.phases:
             own = [e for e in evaluations if e.phase == phase.index]
-            first_of_group = all(p.group != phase.group for p in self.phases[: phase.index])
+            if phase.role != "ego":
+                X = self.fixed_rows(evaluations, phase)
+                if len(X):
+                    return Proposal(X, phase, 0)
+                continue
+            first_of_group = all(
+                p.group != phase.group for p in self.phases[: phase.index] if p.role == "ego"
+            )
             if first_of_group and not any(e.batch == 0 for e in own):
                 if total + self.spec.initial_samples > self.spec.budget:
-                    return f"budget of {self.spec.budget} evaluations reached"
+                    budget_hit = True
+                    continue
                 return Proposal(self.initial_design(phase.group), phase, 0)
             used = sum(1 for e in own if e.batch > 0)
             ego = self.ego(phase, evaluations, batch_size)
@@ -184,10 +285,11 @@ class Driver:
                 continue
             n = min(batch_size, self.phase_budget[phase.index] - used, self.spec.budget - total)
             if n <= 0:
-                return f"budget of {self.spec.budget} evaluations reached"
+                budget_hit = True
+                continue
             batch = max((e.batch for e in own), default=0) + 1
             return Proposal(ego.ask(n), phase, batch)
-        if total >= self.spec.budget:
+        if budget_hit or total >= self.spec.budget:
             return f"budget of {self.spec.budget} evaluations reached"
         return "converged (stopping rule: an iteration at the local weight did not improve)"
 
@@ -219,6 +321,11 @@ class Driver:
         }
 
 
+def design_dict(names: tuple[str, ...], x: np.ndarray) -> dict:
+    """A design row as the name -> value dict that is stored and hashed."""
+    return {n: float(v) for n, v in zip(names, x, strict=True)}
+
+
 def _feasible(e: Evaluation, names: tuple[str, ...]) -> bool:
     if not np.all(np.isfinite(objective_vector(e, names))):
         return False
@@ -232,6 +339,7 @@ def _point(e: Evaluation, names: tuple[str, ...]) -> dict:
         "evaluation_id": e.id,
         "design": e.design,
         "objectives": {n: objectives[n] for n in names},
+        "control": (e.options or {}).get("control"),
     }
 
 
@@ -390,7 +498,7 @@ class OptimizerService:
             options["control"] = control
         rows = []
         for x in step.X:
-            design = {n: float(v) for n, v in zip(names, x, strict=True)}
+            design = design_dict(names, x)
             rows.append(
                 {
                     "study_id": study.id,

@@ -18,10 +18,6 @@ import numpy as np
 from optimizer import problems as benchmarks
 
 ANALYTIC = ("branin", "hartmann6", "zdt1", "zdt2", "zdt3")
-#: Study kinds of the rotor problem the simulator can evaluate today: the
-#: sequential and combined approaches need its active control (HHC), which
-#: ``simulator.evaluate`` does not offer yet (it accepts ``control=None`` only).
-ROTOR_KINDS = ("passive", "single")
 ROTOR_OBJECTIVES = ("vibration", "power")
 
 

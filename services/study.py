@@ -47,8 +47,21 @@ class StudySpec(_Strict):
     initial_samples: int = Field(200, ge=2, le=100_000)
     batch_size: int | None = Field(None, ge=1, le=1024, description="default: live workers")
     weif_schedule: list[Unit] = Field([0.2, 0.8], min_length=2, max_length=2)
-    budget: int = Field(400, ge=2, le=1_000_000, description="maximum number of evaluations")
-    w_alpha: list[Unit] | None = Field(None, min_length=1, max_length=20)
+    budget: int = Field(
+        400, ge=2, le=1_000_000,
+        description="maximum number of evaluations of the EGO runs (the rotor's baseline "
+        "and W_alpha sweeps come on top)",
+    )
+    w_alpha: list[Unit] | None = Field(
+        None, min_length=1, max_length=20,
+        description="W_alpha settings of the sweeps (sequential, combined); "
+        "default 0, 0.25, 0.5, 0.75, 1",
+    )
+    sweep_designs: int = Field(
+        6, ge=1, le=100,
+        description="best designs given the W_alpha sweep (sequential: passive Pareto "
+        "designs; combined: its own), spread along the front",
+    )
     bounds: dict[str, Bounds] = Field(default_factory=dict, description="narrowed bounds")
     config: dict = Field(default_factory=dict, description="simulator configuration overrides")
     seed: int = Field(0, ge=0, lt=2**32)
@@ -74,10 +87,11 @@ class StudySpec(_Strict):
     @field_validator("kind")
     @classmethod
     def _kind(cls, value, info):
-        if info.data.get("problem") == "rotor" and value not in problems.ROTOR_KINDS:
+        problem = info.data.get("problem")
+        if problem is not None and problem != "rotor" and value in ("sequential", "combined"):
             raise ValueError(
-                f"{value!r} needs the simulator's active control (HHC), which is not available "
-                f"yet; use one of {', '.join(problems.ROTOR_KINDS)}"
+                f"{value!r} (active control) is a kind of the rotor problem; "
+                f"{problem} takes 'single' or 'passive'"
             )
         return value
 

@@ -5,7 +5,7 @@ from service_helpers import assert_complete, new_study, service_thread, wait_for
 
 from services.optimizer_service import OptimizerService, plan
 from services.queue import EmbeddedBackend
-from services.study import StudySpec, parse_spec
+from services.study import parse_spec
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -25,17 +25,6 @@ def test_plan_of_two_objectives():
     assert {p.group for p in phases} == {0}
     assert plan(parse_spec({"problem": "branin", "initial_samples": 4, "budget": 8}))[0].weight \
         is None
-
-
-def test_plan_of_the_active_control_approaches():
-    sequential = StudySpec.model_construct(problem="rotor", kind="sequential", w_alpha=[0.5, 1.0],
-                                           objectives=["vibration"], method=["pareto-weif"])
-    phases = plan(sequential)
-    assert [(p.group, p.control) for p in phases] == [
-        (0, {"mode": "hhc", "w_alpha": 0.5}), (1, {"mode": "hhc", "w_alpha": 1.0})]
-    combined = StudySpec.model_construct(problem="rotor", kind="combined",
-                                         objectives=["vibration"], method=["pareto-weif"])
-    assert [p.control for p in plan(combined)] == [{"mode": "hhc"}]
 
 
 def test_weighted_sum_phases_share_the_initial_design(store, pool):

@@ -6,6 +6,7 @@ from service_helpers import assert_complete, new_study
 from services.optimizer_service import OptimizerService
 from services.queue import EmbeddedBackend
 from services.study import parse_spec
+from simulator.design import baseline_design
 from simulator.errors import InputError
 
 pytestmark = pytest.mark.timeout(300)
@@ -21,7 +22,8 @@ def test_rotor_study_evaluates_the_simulator(store):
     backend = EmbeddedBackend(2)
     OptimizerService(store, backend, poll_s=0.2).run(until_idle=True, deadline_s=280)
     backend.close()
-    rows = assert_complete(store, study, 2)
+    rows = assert_complete(store, study, 3)  # the baseline blade, then the two designs
+    assert rows[0].design == baseline_design()
     for r in rows:
         assert len(r.design) == 15 and r.state == "done"
         assert r.result["converged"] or r.result["reason"]
@@ -29,12 +31,6 @@ def test_rotor_study_evaluates_the_simulator(store):
     assert done.state == "done" and done.result["converged"], done.result.get("reason")
     assert done.result["objectives"]["vibration"] > 0 and done.result["objectives"]["power"] > 0
     assert "frequencies" in done.result and "constraints" in done.result
-
-
-def test_rotor_kinds_needing_active_control_are_rejected_by_name():
-    with pytest.raises(InputError) as err:
-        parse_spec({"problem": "rotor", "kind": "combined", "initial_samples": 4, "budget": 8})
-    assert err.value.field == "kind" and "HHC" in err.value.message
 
 
 def test_rotor_config_errors_name_the_key():
