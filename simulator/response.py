@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import CubicHermiteSpline
 
-from simulator import section_aero
+from simulator import airfoil_tables, section_aero
 from simulator.config import Config
 from simulator.inflow import make_inflow, momentum_inflow
 from simulator.modes import ModalModel
@@ -709,8 +709,117 @@ class SectionState:
     aero_states: np.ndarray
 
 
-def rates(psi: float, y: np.ndarray, controls: Controls, setup: RotorSetup,
-          acc: np.ndarray, want_sections: bool = False):
+@njit(cache=True)
+def _rotor_rates(q, p, acc, lam_i, xa, psi_b, par, shapes, aprops, sshapes, sprops, coef,
+                 semi_chord, ds, unsteady, has_flap, flap_u, harmonics, cover, flap_c,
+                 flap_mass, fprops, fshapes, mass_inv, fpar, alpha0, dalpha, mach0, dmach,
+                 cl_t, cd_t, cm_t):
+    """Kinematics, section aerodynamics and modal accelerations of all blades in one call.
+
+    :func:`_kinematics`, the section kernel of :mod:`simulator.section_aero`,
+    :func:`_generalized_forces` and, with a flap (``has_flap``; with its mass
+    when ``flap_mass``), :func:`flap_kinematics` and :func:`flap_inertial_loads`,
+    on the arguments :func:`rates` passes (``par`` as for :func:`_kinematics`;
+    ``flap_c`` the Theodorsen constants of the flap; the last seven the
+    static airfoil tables). Returns q'' (n_b, n_m), the aerodynamic state
+    rates d x / dt (n_b n_a, n_x), the kinematics (12, n_b, n_a), c_l, c_d,
+    c_m, the section loads f_z (N/m), f_y (N/m), m_x (N) and the aerodynamic
+    part of f_z (N/m, the load on the inflow), each (n_b, n_a).
+    """
+    nb, na = lam_i.shape
+    n = nb * na
+    Om = par[5]
+    kin = _kinematics(q, p, acc, lam_i, psi_b, par, shapes, aprops)
+    flat = kin.reshape((12, n))
+    delta = np.zeros(n)
+    delta_dot = np.zeros(n)
+    delta_ddot = np.zeros(n)
+    d = np.zeros(nb)
+    ddd = np.zeros(nb)
+    if has_flap:
+        d, dd, ddd = flap_kinematics(flap_u, harmonics, Om, psi_b)
+        for b in range(nb):
+            for i in range(na):
+                delta[b * na + i] = cover[i] * d[b]
+                delta_dot[b * na + i] = cover[i] * dd[b]
+                delta_ddot[b * na + i] = cover[i] * ddd[b]
+    xdot, cl, cd, cm = section_aero._kernel(
+        xa, flat[0], flat[1], flat[2], flat[3], flat[4], flat[5], flat[6], semi_chord, delta,
+        delta_dot, delta_ddot, has_flap, flap_c, ds, unsteady, alpha0, dalpha, mach0, dmach,
+        cl_t, cd_t, cm_t,
+    )
+    cl, cd, cm = cl.reshape((nb, na)), cd.reshape((nb, na)), cm.reshape((nb, na))
+    acc_new, fz_aero, fy, mx = _generalized_forces(q, p, psi_b, cl, cd, cm, kin, par, shapes,
+                                                   aprops, sshapes, sprops, coef)
+    fz = fz_aero
+    if has_flap and flap_mass:
+        th_dd = np.empty(nb)
+        for b in range(nb):
+            th_dd[b] = -Om**2 * (par[1] * math.cos(psi_b[b]) + par[2] * math.sin(psi_b[b]))
+        acc_new, fz_f, mx_f = flap_inertial_loads(acc_new, kin, d, ddd, th_dd, fprops, fshapes,
+                                                  shapes[0], shapes[4], mass_inv, fpar)
+        fz = fz + fz_f
+        mx = mx + mx_f
+    return acc_new, xdot, kin, cl, cd, cm, fz, fy, mx, fz_aero
+
+
+def _kernel_arguments(setup: RotorSetup) -> tuple:
+    """The constant arguments of :func:`_rotor_rates` for ``setup`` (after ``par``)."""
+    has_flap = setup.flap_u is not None
+    t = airfoil_tables.default_tables()
+    empty = np.zeros((0, 0))
+    return (
+        setup.aero_shapes, setup.aero_props, setup.struct_shapes, setup.struct_props,
+        setup.modal_coefficients, setup.semi_chord, bool(setup.dynamic_stall),
+        bool(setup.unsteady), has_flap,
+        setup.flap_u if has_flap else np.zeros(0), setup.flap_harmonics,
+        np.ascontiguousarray(setup.flap_coverage, dtype=float),
+        section_aero.flap_constants(float(setup.flap_chord_ratio)),
+        has_flap and setup.flap_mass > 0.0,
+        setup.flap_props if has_flap else empty, setup.flap_shapes if has_flap else empty,
+        setup.flap_mass_matrix if has_flap else empty,
+        np.array([setup.omega, setup.flap_mass, setup.flap_cg, math.sin(setup.precone),
+                  math.cos(setup.precone)]),
+        t.alpha0, t.dalpha, t.mach0, t.dmach, t.cl, t.cd, t.cm,
+    )
+
+
+@dataclass(frozen=True)
+class StageData:
+    """What every rate evaluation of one revolution shares (:func:`stage_data`).
+
+    ``par`` is the parameter vector of :func:`_kinematics` (controls and
+    constants), ``kernel_args`` the constant arguments of :func:`_rotor_rates`
+    after it, ``nq`` and ``na`` the lengths of the modal and aerodynamic
+    parts of the state, ``phase`` the blade azimuth offsets (rad),
+    ``r_grid`` the stations r/R as a (1, n_a) row, ``lift_scale`` the lift
+    unit rho (Omega R)^2 R (N/m) of the inflow forcing.
+    """
+
+    par: np.ndarray
+    kernel_args: tuple
+    nq: int
+    na: int
+    phase: np.ndarray
+    r_grid: np.ndarray
+    lift_scale: float
+
+
+def stage_data(setup: RotorSetup, controls: Controls) -> StageData:
+    """The :class:`StageData` of ``setup`` under fixed ``controls``."""
+    nq, na, _ = _sizes(setup)
+    par = np.array([controls.theta0, controls.theta1c, controls.theta1s,
+                    setup.mu * math.cos(controls.alpha_shaft),
+                    setup.mu * math.sin(controls.alpha_shaft), setup.omega, setup.radius,
+                    math.sin(setup.precone), math.cos(setup.precone), setup.sound_speed,
+                    setup.rho, setup.chord])
+    return StageData(par=par, kernel_args=_kernel_arguments(setup), nq=nq, na=na,
+                     phase=setup.blade_phase, r_grid=setup.r_a[None, :],
+                     lift_scale=setup.rho * (setup.omega * setup.radius)**2 * setup.radius)
+
+
+def rates(psi: float, y: np.ndarray, controls: Controls, setup: RotorSetup, acc: np.ndarray,
+          want_sections: bool = False, stage: StageData | None = None):
     """d y / d psi of the whole rotor state.
 
     Parameters
@@ -727,6 +836,9 @@ def rates(psi: float, y: np.ndarray, controls: Controls, setup: RotorSetup,
         Modal accelerations q'' of the previous evaluation (apparent mass).
     want_sections : bool
         Also return the section quantities.
+    stage : StageData, optional
+        :func:`stage_data` of ``setup`` and ``controls`` (computed when None;
+        :func:`march_revolution` passes it once for all its steps).
 
     Returns
     -------
@@ -735,62 +847,29 @@ def rates(psi: float, y: np.ndarray, controls: Controls, setup: RotorSetup,
         The new modal accelerations.
     sections : SectionState or None
     """
-    nb, nm = setup.n_blades, setup.n_modes
-    nq, na, _ = _sizes(setup)
-    Om, R = setup.omega, setup.radius
-    OR = Om * R
-    q = y[:nq].reshape(nb, nm)
-    p = y[nq:2 * nq].reshape(nb, nm)
+    if stage is None:
+        stage = stage_data(setup, controls)
+    nq, na = stage.nq, stage.na
+    q = y[:nq].reshape(acc.shape)
+    p = y[nq:2 * nq].reshape(acc.shape)
     xa = y[2 * nq:2 * nq + na].reshape(setup.aero_shape)
     lam = y[2 * nq + na:]
-    psi_b = psi + setup.blade_phase
-    th0, th1c, th1s = controls.theta0, controls.theta1c, controls.theta1s
-    mu_x = setup.mu * math.cos(controls.alpha_shaft)
-    lam_free = setup.mu * math.sin(controls.alpha_shaft)
-    sb = math.sin(setup.precone)
-    r = setup.r_a[None, :]
-    lam_i = setup.inflow.velocity(lam, r, psi_b[:, None])
-    if lam_i.shape != (nb, setup.r_a.size):
-        lam_i = np.ascontiguousarray(np.broadcast_to(lam_i, (nb, setup.r_a.size)))
-    par = np.array([th0, th1c, th1s, mu_x, lam_free, Om, R, sb, math.cos(setup.precone),
-                    setup.sound_speed, setup.rho, setup.chord])
-    kin = _kinematics(q, p, acc, lam_i, psi_b, par, setup.aero_shapes, setup.aero_props)
-    flat = kin.reshape(12, nb * setup.r_a.size)
-    if setup.flap_u is None:
-        xdot, cl, cd, cm = section_aero.rates_and_loads(
-            xa, flat[0], flat[1], flat[2], flat[3], flat[4], flat[6],
-            setup.semi_chord, dynamic_stall=setup.dynamic_stall,
-            unsteady=setup.unsteady, pitch_acc=flat[5],
-        )
-    else:
-        delta, delta_dot, delta_ddot = flap_kinematics(setup.flap_u, setup.flap_harmonics,
-                                                       Om, psi_b)
-        cover = setup.flap_coverage[None, :]
-        xdot, cl, cd, cm = section_aero.rates_and_loads(
-            xa, flat[0], flat[1], flat[2], flat[3], flat[4], flat[6],
-            setup.semi_chord, delta=(cover * delta[:, None]).ravel(),
-            delta_dot=(cover * delta_dot[:, None]).ravel(),
-            dynamic_stall=setup.dynamic_stall, unsteady=setup.unsteady, pitch_acc=flat[5],
-            delta_ddot=(cover * delta_ddot[:, None]).ravel(),
-            flap_chord_ratio=setup.flap_chord_ratio,
-        )
-    shape = (nb, setup.r_a.size)
-    cl, cd, cm = cl.reshape(shape), cd.reshape(shape), cm.reshape(shape)
-    acc_new, fz, fy, mx = _generalized_forces(
-        q, p, psi_b, cl, cd, cm, kin, par, setup.aero_shapes, setup.aero_props,
-        setup.struct_shapes, setup.struct_props, setup.modal_coefficients,
-    )
-    lift_nd = fz / (setup.rho * OR**2 * R)
-    if setup.flap_u is not None and setup.flap_mass > 0.0:
-        th_dd = -Om**2 * (th1c * np.cos(psi_b) + th1s * np.sin(psi_b))
-        acc_new, fz_f, mx_f = flap_inertial_loads(
-            acc_new, kin, delta, delta_ddot, th_dd, setup.flap_props, setup.flap_shapes,
-            setup.w_a, setup.phi_a, setup.flap_mass_matrix,
-            np.array([Om, setup.flap_mass, setup.flap_cg, sb, math.cos(setup.precone)]))
-        fz, mx = fz + fz_f, mx + mx_f
+    psi_b = psi + stage.phase
+    lam_i = setup.inflow.velocity(lam, stage.r_grid, psi_b[:, None])
+    if lam_i.shape != (setup.n_blades, setup.r_a.size):
+        lam_i = np.ascontiguousarray(np.broadcast_to(lam_i, (setup.n_blades, setup.r_a.size)))
+    acc_new, xdot, kin, cl, cd, cm, fz, fy, mx, fz_aero = _rotor_rates(
+        q, p, acc, lam_i, xa, psi_b, stage.par, *stage.kernel_args)
+    mu_x, lam_free = stage.par[3], stage.par[4]
     lam_total = lam_free + setup.inflow.mean_inflow(lam)
-    lam_dot = setup.inflow.rates(lam, lift_nd, setup.r_a, psi_b, mu_x, lam_total, dr=setup.dr_a)
-    dy = np.concatenate([p.ravel(), acc_new.ravel(), np.ravel(xdot) / Om, np.ravel(lam_dot)])
+    lam_dot = setup.inflow.rates(lam, fz_aero / stage.lift_scale, setup.r_a, psi_b, mu_x,
+                                 lam_total, dr=setup.dr_a)
+    dy = np.empty(y.size)
+    dy[:nq] = p.ravel()
+    dy[nq:2 * nq] = acc_new.ravel()
+    dy[2 * nq:2 * nq + na] = xdot.ravel()
+    dy[2 * nq:2 * nq + na] /= setup.omega
+    dy[2 * nq + na:] = lam_dot
     sections = None
     if want_sections:
         sections = SectionState(
@@ -839,6 +918,7 @@ def march_revolution(setup: RotorSetup, y0: np.ndarray, controls: Controls,
     nq = nb * nm
     y = y0.copy()
     acc = np.zeros((nb, nm))
+    stage = stage_data(setup, controls)
     qs, ps, secs = [], [], []
     for i in range(n):
         if deadline is not None and time.monotonic() > deadline:
@@ -846,14 +926,14 @@ def march_revolution(setup: RotorSetup, y0: np.ndarray, controls: Controls,
         psi = i * h
         for j in range(setup.substeps):
             t = psi + j * hs
-            k1, acc, sec = rates(t, y, controls, setup, acc, want_sections=(j == 0))
+            k1, acc, sec = rates(t, y, controls, setup, acc, j == 0, stage)
             if j == 0:
                 qs.append(y[:nq].reshape(nb, nm).copy())
                 ps.append(y[nq:2 * nq].reshape(nb, nm).copy())
                 secs.append(sec)
-            k2, acc, _ = rates(t + 0.5 * hs, y + 0.5 * hs * k1, controls, setup, acc)
-            k3, acc, _ = rates(t + 0.5 * hs, y + 0.5 * hs * k2, controls, setup, acc)
-            k4, acc, _ = rates(t + hs, y + hs * k3, controls, setup, acc)
+            k2, acc, _ = rates(t + 0.5 * hs, y + 0.5 * hs * k1, controls, setup, acc, stage=stage)
+            k3, acc, _ = rates(t + 0.5 * hs, y + 0.5 * hs * k2, controls, setup, acc, stage=stage)
+            k4, acc, _ = rates(t + hs, y + hs * k3, controls, setup, acc, stage=stage)
             y = y + (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if not np.all(np.isfinite(y)) or np.abs(y).max() > DIVERGENCE:
             raise Diverged("the response diverged")

@@ -100,7 +100,8 @@ def initial_states(n_sec: int, dynamic_stall: bool, unsteady: bool) -> np.ndarra
 
 
 @functools.lru_cache(maxsize=16)
-def _flap_constants(chord_ratio: float) -> np.ndarray:
+def flap_constants(chord_ratio: float) -> np.ndarray:
+    """Theodorsen constants of a flap of ``chord_ratio`` (flap chord / chord), cached."""
     return flap_aero.theodorsen_constants(chord_ratio)
 
 
@@ -242,7 +243,7 @@ def rates_and_loads(x, V, V_dot, alpha, alpha_dot, pitch_rate, mach, b, delta=No
         _arr(delta, n) if has_flap else zeros,
         _arr(delta_dot, n) if delta_dot is not None else zeros,
         _arr(delta_ddot, n) if delta_ddot is not None else zeros,
-        has_flap, _flap_constants(float(flap_chord_ratio)), bool(dynamic_stall), bool(unsteady),
+        has_flap, flap_constants(float(flap_chord_ratio)), bool(dynamic_stall), bool(unsteady),
         t.alpha0, t.dalpha, t.mach0, t.dmach, t.cl, t.cd, t.cm,
     )
 

@@ -176,6 +176,40 @@ def _velocity(states, r, psi, poly, sin_shape, cos_m, sin_m):
 
 
 @njit(cache=True)
+def _velocity_grid(states, r, psi, poly, sin_shape, cos_m, sin_m):
+    """Induced inflow on the grid (psi[j], r[i]), (n_psi, n_r): :func:`_velocity` point by point."""
+    n_shapes, n_powers = poly.shape
+    n_cos = n_shapes
+    top = int(cos_m.max()) if n_cos else 0
+    phi = np.empty((r.size, n_shapes))
+    for i in range(r.size):
+        for s in range(n_shapes):
+            value = 0.0
+            for k in range(n_powers - 1, -1, -1):
+                value = value * r[i] + poly[s, k]
+            phi[i, s] = value
+    cm = np.empty(top + 1)
+    sm = np.empty(top + 1)
+    out = np.empty((psi.size, r.size))
+    for j in range(psi.size):
+        c1 = math.cos(psi[j])
+        s1 = math.sin(psi[j])
+        cm[0] = 1.0
+        sm[0] = 0.0
+        for m in range(1, top + 1):
+            cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
+            sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
+        for i in range(r.size):
+            total = 0.0
+            for k in range(n_cos):
+                total += states[k] * phi[i, k] * cm[int(cos_m[k])]
+            for k in range(sin_shape.size):
+                total += states[n_cos + k] * phi[i, sin_shape[k]] * sm[int(sin_m[k])]
+            out[j, i] = total
+    return out
+
+
+@njit(cache=True)
 def _rates(
     states,
     lift,
@@ -373,6 +407,10 @@ class PetersHeInflow:
         """Induced inflow (positive down) at r/R ``r`` and azimuth ``psi`` (broadcast)."""
         r = np.asarray(r, dtype=float)
         psi = np.asarray(psi, dtype=float)
+        if r.ndim == 2 and psi.ndim == 2 and r.shape[0] == 1 and psi.shape[1] == 1:
+            # the blade grid of the response: azimuths down, stations across
+            return _velocity_grid(np.asarray(states, dtype=float), r[0], psi[:, 0],
+                                  self._shape_poly, self._sin_shape, self._cos_m, self._sin_m)
         r, psi = r + 0.0 * psi, psi + 0.0 * r  # broadcast together (cheaper than broadcast_arrays)
         w = _velocity(
             np.asarray(states, dtype=float),
