@@ -158,8 +158,9 @@ class RotorSetup:
     semi_chord: np.ndarray
     aero_shapes: np.ndarray
     aero_props: np.ndarray
-    struct_shapes: np.ndarray
-    struct_props: np.ndarray
+    struct_vectors: np.ndarray
+    struct_matrix: np.ndarray
+    struct_tensor: np.ndarray
     modal_coefficients: np.ndarray
     flap_coverage: np.ndarray | None = None
     flap_harmonics: np.ndarray | None = None
@@ -344,10 +345,8 @@ def build_setup(config: Config, modal: ModalModel) -> RotorSetup:
         semi_chord=np.full(numerics.aero_stations * rotor.n_blades, 0.5 * rotor.chord),
         aero_shapes=np.ascontiguousarray(np.stack([w_a, dw_a, v_a, dv_a, phi_a])),
         aero_props=np.ascontiguousarray(np.stack([r_a, twist_a, dr_a, ac_a])),
-        struct_shapes=np.ascontiguousarray(np.stack([modal.w, modal.dw, modal.v, modal.u,
-                                                     modal.phi])),
-        struct_props=np.ascontiguousarray(np.stack([r_s, dr_s, mass_s, eg_s, ip_s, dI_s,
-                                                    twist_s])),
+        **structural_operators(modal, r_s, dr_s, mass_s, eg_s, ip_s, dI_s, twist_s,
+                               math.radians(rotor.precone_deg)),
         modal_coefficients=np.ascontiguousarray(np.stack([2.0 * modal.damping * nu, nu**2])),
         flap_coverage=flap_coverage(r_a, dr_a, cut, flap.center, flap.span),
         flap_harmonics=np.array(flap.harmonics, dtype=np.int64),
@@ -356,6 +355,80 @@ def build_setup(config: Config, modal: ModalModel) -> RotorSetup:
         flap_arm=flap_arm,
         flap_cg=flap_cg,
     )
+
+
+def structural_operators(modal: ModalModel, r: np.ndarray, dr: np.ndarray, mass: np.ndarray,
+                         eg: np.ndarray, ip: np.ndarray, dI: np.ndarray, twist: np.ndarray,
+                         precone: float) -> dict:
+    """Modal projections of the structural loads of :func:`_generalized_forces`.
+
+    The inertial loads per unit length (module docstring) are polynomials in
+    the modal coordinates q, q' and in the trigonometric functions of the
+    control pitch theta_c, so their generalized forces over the structural
+    grid (trapezoidal weights ``dr``, m) reduce to fixed arrays. Per Omega^2
+    (the accelerations q'' are d^2/dpsi^2), the structural part of q''_k is
+
+        P_k + cos(theta_c) G^c_k - sin(theta_c) G^s_k
+        - a (cos(theta_c) H^c_k - sin(theta_c) H^s_k + I_k)
+        - (sin(2 theta_c) D^c_k + cos(2 theta_c) D^s_k) / 2
+        + 2 sum_l M_kl q'_l + 2 sum_nl T_knl q_n q'_l,
+
+    with a = theta_c'' / Omega^2 (rad), P the precone centrifugal load, G
+    and H the centre-of-mass offset loads (centrifugal and pitch inertia),
+    D the propeller moment and I the polar inertia of the pitch motion
+    (pretwist theta_tw: G^c uses cos theta_tw, G^s sin theta_tw, D^c
+    cos 2 theta_tw, D^s sin 2 theta_tw), M the Coriolis loads linear in
+    the velocities (precone, lag-axial) and T the bilinear ones (flap
+    slope times lag velocity, and the flap foreshortening, whose in-plane
+    Coriolis load at r is 2 m Omega integral_0^r w' w'_dot dr, integrated
+    with the trapezoidal rule on the grid ``r``).
+
+    Parameters
+    ----------
+    modal : ModalModel
+        The integrated modes (shapes w, w', v, u, phi on the grid ``r``).
+    r, dr : (n_s,) arrays
+        Structural stations and their trapezoidal weights, m.
+    mass, eg, ip, dI : (n_s,) arrays
+        Mass per length (kg/m), centre-of-mass offset ahead of the elastic
+        axis (m), polar mass inertia and I_lag - I_flap per length (kg m).
+    twist : (n_s,) array
+        Pretwist, rad.
+    precone : float
+        Precone, rad.
+
+    Returns
+    -------
+    dict
+        ``struct_vectors`` (8, n_m): P, G^c, G^s, H^c, H^s, I, D^c, D^s;
+        ``struct_matrix`` M (n_m, n_m); ``struct_tensor`` T (n_m, n_m, n_m).
+    """
+    sb, cb = math.sin(precone), math.cos(precone)
+    w, dw, v, u, phi = modal.w, modal.dw, modal.v, modal.u, modal.phi
+    wm = dr * mass
+    ct, st = np.cos(twist), np.sin(twist)
+    pre = -r * sb * cb
+    g_load = wm * eg * v + dr * eg * mass * pre * phi
+    vectors = np.stack([
+        (wm * pre * w).sum(axis=1),
+        (ct * g_load).sum(axis=1),
+        (st * g_load).sum(axis=1),
+        (ct * wm * eg * w).sum(axis=1),
+        (st * wm * eg * w).sum(axis=1),
+        (dr * ip * phi).sum(axis=1),
+        (dr * dI * np.cos(2.0 * twist) * phi).sum(axis=1),
+        (dr * dI * np.sin(2.0 * twist) * phi).sum(axis=1),
+    ])
+    matrix = (np.einsum("j,kj,lj->kl", wm, -sb * w, v) + np.einsum("j,kj,lj->kl", wm, v, sb * w)
+              - np.einsum("j,kj,lj->kl", wm, v, u) + np.einsum("j,kj,lj->kl", wm, cb * u, v))
+    slopes = dw[:, None, :] * dw[None, :, :]
+    fore = np.zeros_like(slopes)
+    fore[..., 1:] = np.cumsum(0.5 * (slopes[..., 1:] + slopes[..., :-1]) * np.diff(r), axis=-1)
+    tensor = (np.einsum("j,kj,lj,nj->knl", wm, -w, v, dw)
+              + np.einsum("j,kj,nlj->knl", wm, v, fore))
+    return {"struct_vectors": np.ascontiguousarray(vectors),
+            "struct_matrix": np.ascontiguousarray(matrix),
+            "struct_tensor": np.ascontiguousarray(tensor)}
 
 
 def flap_coverage(r_a: np.ndarray, dr_a: np.ndarray, root: float, center: float,
@@ -604,28 +677,23 @@ def _kinematics(q, p, acc, lam_i, psi_b, par, shapes, aprops):
 
 
 @njit(cache=True)
-def _generalized_forces(q, p, psi_b, cl, cd, cm, kin, par, shapes, aprops, sshapes, sprops,
+def _generalized_forces(q, p, psi_b, cl, cd, cm, kin, par, shapes, aprops, svec, smat, stens,
                         coef):
     """Section loads and the modal accelerations q'' (see the module docstring).
 
-    ``kin`` is the output of :func:`_kinematics`; ``sshapes`` the mode shapes
-    w, w', v, u, phi on the structural grid, ``sprops`` its r, weights, mass,
-    centre-of-mass offset, polar inertia, I_lag - I_flap and pretwist;
-    ``coef`` 2 zeta nu and nu^2. Returns q'' (n_b, n_m) and the section
-    loads f_z, f_y, m_x (n_b, n_a).
+    ``kin`` is the output of :func:`_kinematics`; ``svec``, ``smat`` and
+    ``stens`` the structural operators of :func:`structural_operators`;
+    ``coef`` 2 zeta nu and nu^2. Returns q'' (n_b, n_m) and the
+    aerodynamic section loads f_z, f_y (N/m), m_x (N) (n_b, n_a).
     """
     th0, th1c, th1s, Om, R = par[0], par[1], par[2], par[5], par[6]
-    sb, cb, rho, chord = par[7], par[8], par[10], par[11]
+    rho, chord = par[10], par[11]
     V, alpha, phi_in = kin[0], kin[2], kin[7]
     w_a, v_a, phi_a = shapes[0], shapes[2], shapes[4]
     dr_a, ac_a = aprops[2], aprops[3]
-    w_s, dw_s, v_s, u_s, phi_s = sshapes[0], sshapes[1], sshapes[2], sshapes[3], sshapes[4]
-    r_s, dr_s, mass_s, eg_s, ip_s, dI_s, twist_s = (sprops[0], sprops[1], sprops[2], sprops[3],
-                                                    sprops[4], sprops[5], sprops[6])
     damp, nu2 = coef[0], coef[1]
     nb, nm = q.shape
     na = dr_a.size
-    ns = r_s.size
     fz = np.empty((nb, na))
     fy = np.empty((nb, na))
     mx = np.empty((nb, na))
@@ -647,41 +715,19 @@ def _generalized_forces(q, p, psi_b, cl, cd, cm, kin, par, shapes, aprops, sshap
                 Q[k] += wq * (fz[b, i] * w_a[k, i] + fy[b, i] * v_a[k, i] + mx[b, i] * phi_a[k, i])
         cp, sp = math.cos(psi_b[b]), math.sin(psi_b[b])
         th_ctrl = th0 + th1c * cp + th1s * sp
-        th_ctrl_dd = -Om * Om * (th1c * cp + th1s * sp)
-        fore = 0.0
-        g_prev = 0.0
-        for j in range(ns):
-            dws = dwds = wds = vds = uds = 0.0
-            for k in range(nm):
-                dws += q[b, k] * dw_s[k, j]
-                dwds += p[b, k] * dw_s[k, j]
-                wds += p[b, k] * w_s[k, j]
-                vds += p[b, k] * v_s[k, j]
-                uds += p[b, k] * u_s[k, j]
-            dwds *= Om
-            wds *= Om
-            vds *= Om
-            uds *= Om
-            g = dws * dwds
-            if j > 0:
-                fore += 0.5 * (g + g_prev) * (r_s[j] - r_s[j - 1])
-            g_prev = g
-            m = mass_s[j]
-            eg = eg_s[j]
-            th = twist_s[j] + th_ctrl
-            c_th, s_th = math.cos(th), math.sin(th)
-            f_pre = -m * Om * Om * r_s[j] * sb * cb
-            fz_s = f_pre - m * eg * c_th * th_ctrl_dd - 2.0 * m * Om * vds * (sb + dws)
-            fy_s = (m * Om * Om * eg * c_th + 2.0 * m * Om * (sb * wds + fore)
-                    - 2.0 * m * Om * uds)
-            fx_s = 2.0 * m * Om * vds * cb
-            mx_s = -Om * Om * dI_s[j] * s_th * c_th + eg * c_th * f_pre - ip_s[j] * th_ctrl_dd
-            ws = dr_s[j]
-            for k in range(nm):
-                Q[k] += ws * (fz_s * w_s[k, j] + fy_s * v_s[k, j] + mx_s * phi_s[k, j]
-                              + fx_s * u_s[k, j])
+        a = -(th1c * cp + th1s * sp)
+        c1, s1 = math.cos(th_ctrl), math.sin(th_ctrl)
+        c2, s2 = math.cos(2.0 * th_ctrl), math.sin(2.0 * th_ctrl)
         for k in range(nm):
-            acc[b, k] = Q[k] / (Om * Om) - damp[k] * p[b, k] - nu2[k] * q[b, k]
+            struct = (svec[0, k] + c1 * svec[1, k] - s1 * svec[2, k]
+                      - a * (c1 * svec[3, k] - s1 * svec[4, k] + svec[5, k])
+                      - 0.5 * (s2 * svec[6, k] + c2 * svec[7, k]))
+            for l in range(nm):
+                pq = smat[k, l]
+                for n in range(nm):
+                    pq += stens[k, n, l] * q[b, n]
+                struct += 2.0 * pq * p[b, l]
+            acc[b, k] = Q[k] / (Om * Om) + struct - damp[k] * p[b, k] - nu2[k] * q[b, k]
     return acc, fz, fy, mx
 
 
@@ -710,7 +756,7 @@ class SectionState:
 
 
 @njit(cache=True)
-def _rotor_rates(q, p, acc, lam_i, xa, psi_b, par, shapes, aprops, sshapes, sprops, coef,
+def _rotor_rates(q, p, acc, lam_i, xa, psi_b, par, shapes, aprops, svec, smat, stens, coef,
                  semi_chord, ds, unsteady, has_flap, flap_u, harmonics, cover, flap_c,
                  flap_mass, fprops, fshapes, mass_inv, fpar, alpha0, dalpha, mach0, dmach,
                  cl_t, cd_t, cm_t):
@@ -750,7 +796,7 @@ def _rotor_rates(q, p, acc, lam_i, xa, psi_b, par, shapes, aprops, sshapes, spro
     )
     cl, cd, cm = cl.reshape((nb, na)), cd.reshape((nb, na)), cm.reshape((nb, na))
     acc_new, fz_aero, fy, mx = _generalized_forces(q, p, psi_b, cl, cd, cm, kin, par, shapes,
-                                                   aprops, sshapes, sprops, coef)
+                                                   aprops, svec, smat, stens, coef)
     fz = fz_aero
     if has_flap and flap_mass:
         th_dd = np.empty(nb)
@@ -769,7 +815,8 @@ def _kernel_arguments(setup: RotorSetup) -> tuple:
     t = airfoil_tables.default_tables()
     empty = np.zeros((0, 0))
     return (
-        setup.aero_shapes, setup.aero_props, setup.struct_shapes, setup.struct_props,
+        setup.aero_shapes, setup.aero_props, setup.struct_vectors, setup.struct_matrix,
+        setup.struct_tensor,
         setup.modal_coefficients, setup.semi_chord, bool(setup.dynamic_stall),
         bool(setup.unsteady), has_flap,
         setup.flap_u if has_flap else np.zeros(0), setup.flap_harmonics,
