@@ -37,7 +37,7 @@ from simulator.config import Config
 from simulator.flap_aero import hinge_moment, theodorsen_constants
 from simulator.hhc import HHCResult, identify_transfer, relaxed_hhc
 from simulator.hub_loads import HubLoads, hub_loads
-from simulator.response import Controls, RotorSetup, flap_kinematics, with_flap
+from simulator.response import Controls, Diverged, RotorSetup, flap_kinematics, with_flap
 from simulator.trim import TrimResult, solve
 
 
@@ -66,6 +66,10 @@ class ControlledPoint:
     setup: RotorSetup
     trim: TrimResult
     hub: HubLoads
+
+
+#: Size of :func:`physical_output`: cos and sin of six hub loads, and C_P.
+N_OUTPUTS = 13
 
 
 def physical_output(setup: RotorSetup, hub: HubLoads, config: Config) -> np.ndarray:
@@ -157,8 +161,11 @@ class _Plant:
             du = u - self.last_u
             controls = Controls.from_array(controls.as_array() + self.sensitivity.controls @ du)
             y0 = y0 + self.sensitivity.state @ du
-        trim = solve(s, self.config, start=controls, y0=y0, jacobian=t.jacobian,
-                     deadline=self.deadline, warmup=0, gain=t.gain)
+        try:
+            trim = solve(s, self.config, start=controls, y0=y0, jacobian=t.jacobian,
+                         deadline=self.deadline, warmup=0, gain=t.gain)
+        except Diverged:  # no output at this control; the loop keeps its best point
+            return np.full(N_OUTPUTS, np.nan)
         hub = hub_loads(s, trim.revolution, trim.controls)
         if trim.converged:
             self.last, self.last_u = trim, u

@@ -295,7 +295,9 @@ def evaluate_detailed(design: dict | None = None, config=None, control=None,
         if base is not None:
             shift = _equivalent_twist(config, baseline_design()) - _equivalent_twist(config, design)
             c = base.controls
-            start = replace(base, controls=replace(c, theta0=c.theta0 + shift))
+            # the baseline's lag-shooting gain is its own: another blade's diverges
+            gain = base.gain if design == baseline_design() else None
+            start = replace(base, controls=replace(c, theta0=c.theta0 + shift), gain=gain)
     result, details = _evaluate(design, config, start, deadline, w_alpha)
     return replace(result, timing={"wall_s": time.monotonic() - t0}), details
 

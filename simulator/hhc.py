@@ -24,11 +24,14 @@ about the uncontrolled point and updated adaptively after every step with the
 measured change (Broyden's rank-one secant update). W_u = w I is raised, by
 bisection on w, just enough that the flap deflection never exceeds its limit
 (the paper's use of W_u for the saturation limit). The loop stops when J_ACF
-stops falling (or after the step budget) and returns the best step.
+stops falling (or after the step budget) and returns the best step; a plant
+that gives no finite output at a step (a response that diverged there) also
+ends the loop at the best step so far.
 
 The module knows nothing of rotors: the plant is any callable u -> z.
 """
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -172,6 +175,9 @@ def relaxed_hhc(plant: Callable[[np.ndarray], np.ndarray], Q: np.ndarray, harmon
         u_new = (1.0 - relaxation) * u + relaxation * target
         z_new = np.asarray(plant(u_new), dtype=float)
         iterations += 1
+        if not np.all(np.isfinite(z_new)):  # the plant failed there: keep the best so far
+            history.append(math.inf)
+            break
         du, dz = u_new - u, z_new - z
         if du @ du > 0:
             T = T + np.outer(dz - T @ du, du) / (du @ du)

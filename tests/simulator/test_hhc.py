@@ -68,6 +68,25 @@ def test_mildly_nonlinear_plant_is_improved_and_never_exceeds_the_limit():
     assert result.max_deflection <= limit * (1 + 1e-9)
 
 
+def test_a_step_without_output_ends_the_loop_at_the_best_step():
+    """A plant with no output beyond some deflection (the response diverged there)."""
+    T, z0, linear = linear_plant(4)
+    reach = np.radians(40.0)
+    calls = []
+
+    def plant(u):
+        calls.append(u)
+        if len(calls) > 3:
+            return np.full(13, np.nan)
+        return linear(u)
+
+    result = relaxed_hhc(plant, np.eye(13), HARMONICS, reach, transfer=T)
+    assert np.all(np.isfinite(result.z)) and np.isfinite(result.cost)
+    assert result.cost == min(result.cost_history)
+    assert result.cost < result.cost_history[0]
+    assert not result.converged and len(calls) == 4
+
+
 def test_deflection_is_the_harmonic_sum_of_eq_13():
     u = np.zeros(8)
     u[2] = 0.01  # 3c
