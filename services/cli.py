@@ -12,7 +12,9 @@ import sys
 
 from simulator.errors import InputError
 
-COMMANDS = ["simulate", "modes", "serve", "optimizer", "worker", "run", "report", "airfoil"]
+COMMANDS = [
+    "simulate", "modes", "serve", "optimizer", "worker", "run", "report", "reproduce", "airfoil",
+]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -179,7 +179,7 @@ class Driver:
         rows = [
             e
             for e in evaluations
-            if self.phases[e.phase].group == 0 and _feasible(e, self.objectives)
+            if self.phases[e.phase].group == 0 and is_feasible(e, self.objectives)
         ]
         if not rows:
             return []
@@ -296,7 +296,7 @@ class Driver:
     def summary(self, evaluations: list[Evaluation], batch_size: int | None) -> dict:
         """Best designs and Pareto set of the finished evaluations, for ``GET /studies/{id}``."""
         done = [e for e in evaluations if e.state == "done"]
-        feasible = [e for e in done if _feasible(e, self.objectives)]
+        feasible = [e for e in done if is_feasible(e, self.objectives)]
         Yf = np.array([objective_vector(e, self.objectives) for e in feasible]).reshape(
             -1, len(self.objectives)
         )
@@ -326,7 +326,7 @@ def design_dict(names: tuple[str, ...], x: np.ndarray) -> dict:
     return {n: float(v) for n, v in zip(names, x, strict=True)}
 
 
-def _feasible(e: Evaluation, names: tuple[str, ...]) -> bool:
+def is_feasible(e: Evaluation, names: tuple[str, ...]) -> bool:
     if not np.all(np.isfinite(objective_vector(e, names))):
         return False
     g = (e.result or {}).get("constraints") or {}
