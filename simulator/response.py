@@ -54,7 +54,9 @@ from scipy.interpolate import CubicHermiteSpline
 
 from simulator import airfoil_tables, section_aero
 from simulator.config import Config
-from simulator.inflow import make_inflow, momentum_inflow
+from simulator.inflow import PetersHeInflow, make_inflow, momentum_inflow
+from simulator.inflow.peters_he import _rates as _peters_he_rates
+from simulator.inflow.peters_he import _velocity_grid as _peters_he_velocity
 from simulator.modes import ModalModel
 
 #: Fastest aerodynamic lag per V / b: the attached-flow pole b_2 beta^2 <= 0.3
@@ -947,9 +949,102 @@ class Revolution:
         return np.array([getattr(s, name) for s in self.sections])
 
 
+@njit(cache=True)
+def _peters_he_stage(psi, y, acc, xa_shape, phase, r_a, dr_a, lift_scale, par, kernel_args,
+                     inflow_args):
+    """:func:`rates` with the Peters-He inflow, compiled: d y / d psi, q'' and the sections.
+
+    ``xa_shape`` is the shape of the aerodynamic states, ``inflow_args``
+    :meth:`simulator.inflow.PetersHeInflow.kernel_arguments`; the rest as in
+    :class:`StageData`. Returns dy, q'', the kinematics of
+    :func:`_kinematics`, c_l, c_d, c_m, f_z, f_y, m_x and lambda_i.
+    """
+    nb, nm = acc.shape
+    nq = nb * nm
+    na = xa_shape[0] * xa_shape[1]
+    q = np.ascontiguousarray(y[:nq]).reshape((nb, nm))
+    p = np.ascontiguousarray(y[nq:2 * nq]).reshape((nb, nm))
+    xa = np.ascontiguousarray(y[2 * nq:2 * nq + na]).reshape(xa_shape)
+    lam = np.ascontiguousarray(y[2 * nq + na:])
+    psi_b = psi + phase
+    poly, sin_shape, cos_m, sin_m = inflow_args[0], inflow_args[1], inflow_args[2], inflow_args[3]
+    lam_i = _peters_he_velocity(lam, r_a, psi_b, poly, sin_shape, cos_m, sin_m)
+    acc_new, xdot, kin, cl, cd, cm, fz, fy, mx, fz_aero = _rotor_rates(
+        q, p, acc, lam_i, xa, psi_b, par, *kernel_args)
+    mean = inflow_args[9]
+    lam_total = par[4] + math.sqrt(3.0) * lam[mean]
+    lam_dot = _peters_he_rates(lam, fz_aero / lift_scale, r_a, dr_a, psi_b, par[3], lam_total,
+                               poly, sin_shape, cos_m, sin_m, inflow_args[4], inflow_args[5],
+                               inflow_args[6], inflow_args[7], inflow_args[8], mean)
+    dy = np.empty(y.size)
+    dy[:nq] = p.ravel()
+    dy[nq:2 * nq] = acc_new.ravel()
+    dy[2 * nq:2 * nq + na] = xdot.ravel()
+    dy[2 * nq:2 * nq + na] /= par[5]
+    dy[2 * nq + na:] = lam_dot
+    return dy, acc_new, kin, cl, cd, cm, fz, fy, mx, lam_i
+
+
+@njit(cache=True)
+def _peters_he_revolution(y0, n, substeps, n_modes, xa_shape, phase, r_a, dr_a, lift_scale, par,
+                          kernel_args, inflow_args):
+    """One revolution of RK4 steps with the Peters-He inflow (:func:`march_revolution`).
+
+    Returns the state at the end, q and q' at the steps (n, n_b, n_m), the
+    section quantities at the steps (13, n, n_b, n_a: alpha, Mach, c_l, c_d,
+    c_m, f_z, f_y, m_x, lambda_i, w, v, w', v'), the aerodynamic states at
+    the steps (n, n_sec, n_x) and the index of the step after which the
+    state diverged (n if it did not).
+    """
+    h = 2.0 * math.pi / n
+    hs = h / substeps
+    nb, nm = phase.size, n_modes
+    nq = nb * nm
+    na = r_a.size
+    qs = np.empty((n, nb, nm))
+    ps = np.empty((n, nb, nm))
+    secs = np.empty((13, n, nb, na))
+    xs = np.empty((n, xa_shape[0], xa_shape[1]))
+    y = y0.copy()
+    acc = np.zeros((nb, nm))
+    for i in range(n):
+        psi = i * h
+        for j in range(substeps):
+            t = psi + j * hs
+            k1, acc, kin, cl, cd, cm, fz, fy, mx, lam_i = _peters_he_stage(
+                t, y, acc, xa_shape, phase, r_a, dr_a, lift_scale, par, kernel_args, inflow_args)
+            if j == 0:
+                qs[i] = y[:nq].reshape((nb, nm))
+                ps[i] = y[nq:2 * nq].reshape((nb, nm))
+                xs[i] = y[2 * nq:2 * nq + xa_shape[0] * xa_shape[1]].reshape(xa_shape)
+                for row, value in enumerate((kin[2], kin[6], cl, cd, cm, fz, fy, mx, lam_i,
+                                             kin[8], kin[9], kin[10], kin[11])):
+                    secs[row, i] = value
+            k2, acc = _peters_he_stage(t + 0.5 * hs, y + 0.5 * hs * k1, acc, xa_shape, phase, r_a,
+                                       dr_a, lift_scale, par, kernel_args, inflow_args)[:2]
+            k3, acc = _peters_he_stage(t + 0.5 * hs, y + 0.5 * hs * k2, acc, xa_shape, phase, r_a,
+                                       dr_a, lift_scale, par, kernel_args, inflow_args)[:2]
+            k4, acc = _peters_he_stage(t + hs, y + hs * k3, acc, xa_shape, phase, r_a, dr_a,
+                                       lift_scale, par, kernel_args, inflow_args)[:2]
+            y = y + (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if not np.all(np.isfinite(y)) or np.abs(y).max() > DIVERGENCE:
+            return y, qs, ps, secs, xs, i
+    return y, qs, ps, secs, xs, n
+
+
+#: Section quantities of :func:`_peters_he_revolution`, in the order of its rows.
+_SECTION_ROWS = ("alpha", "mach", "cl", "cd", "cm", "fz", "fy", "mx", "lam_i", "w", "v", "dw",
+                 "dv")
+
+
 def march_revolution(setup: RotorSetup, y0: np.ndarray, controls: Controls,
                      deadline: float | None = None) -> Revolution:
     """Integrate one rotor revolution from state ``y0`` with fixed controls.
+
+    With the Peters-He inflow the whole revolution is one compiled call
+    (:func:`_peters_he_revolution`, the same arithmetic as :func:`rates`) and
+    the deadline is checked before it; with the other inflow models before
+    every step.
 
     Raises
     ------
@@ -958,6 +1053,22 @@ def march_revolution(setup: RotorSetup, y0: np.ndarray, controls: Controls,
     Diverged
         When the state becomes non-finite.
     """
+    if isinstance(setup.inflow, PetersHeInflow):
+        if deadline is not None and time.monotonic() > deadline:
+            raise TimeLimitExceeded("time limit reached while marching the response")
+        stage = stage_data(setup, controls)
+        n = setup.steps_per_rev
+        y, qs, ps, secs, xs, done = _peters_he_revolution(
+            np.ascontiguousarray(y0, dtype=float), n, setup.substeps, setup.n_modes,
+            setup.aero_shape, stage.phase, setup.r_a, setup.dr_a, stage.lift_scale, stage.par,
+            stage.kernel_args, setup.inflow.kernel_arguments())
+        if done < n:
+            raise Diverged("the response diverged")
+        sections = [SectionState(aero_states=xs[i],
+                                 **{name: secs[row, i] for row, name in enumerate(_SECTION_ROWS)})
+                    for i in range(n)]
+        return Revolution(psi=np.arange(n) * (2.0 * math.pi / n), q=qs, p=ps, sections=sections,
+                          y_start=y0, y_end=y)
     n = setup.steps_per_rev
     h = 2.0 * math.pi / n
     hs = h / setup.substeps

@@ -348,6 +348,16 @@ class PetersHeInflow:
         s(self, "_mean_index", cos_states.index((1, 0)))
         s(self, "_uniform_tau", uniform_tau)
 
+    def kernel_arguments(self) -> tuple:
+        """The model's arrays as the compiled kernels take them, after the flow arguments.
+
+        poly, sin_shape, cos_m, sin_m, cos_factor, inv_k_cos, inv_k_sin,
+        L^c and L^s coefficients, and the index of alpha_1^0 (see
+        :func:`_rates`; the first four also :func:`_velocity_grid`).
+        """
+        return (self._shape_poly, self._sin_shape, self._cos_m, self._sin_m, self._cos_factor,
+                self._inv_k_cos, self._inv_k_sin, self._lc, self._ls, self._mean_index)
+
     def gain_matrices(self, X: float) -> tuple[np.ndarray, np.ndarray]:
         """The skewed-wake matrices (L^c(X), L^s(X)) over ``cos_states`` and ``sin_states``."""
         return _polyval_matrix(self._lc, X), _polyval_matrix(self._ls, X)
