@@ -34,6 +34,16 @@ def test_create_study_answers_201_with_location(client, store):
     assert again["spec"]["budget"] == 8 and again["objectives"] == ["f"]
 
 
+@pytest.mark.parametrize("kind", ["passive", "sequential", "combined"])
+def test_the_papers_rotor_approaches_are_accepted(client, kind):
+    body = {"problem": "rotor", "kind": kind, "initial_samples": 4, "budget": 8,
+            "w_alpha": [0.0, 1.0]}
+    response = client.post("/studies", json=body)
+    assert response.status_code == 201, response.text
+    spec = client.get(response.headers["location"]).json()["spec"]
+    assert spec["kind"] == kind and spec["w_alpha"] == [0.0, 1.0] and spec["sweep_designs"] == 6
+
+
 def test_lists_are_paginated_items_and_total(client, store):
     for i in range(5):
         client.post("/studies", json={**GOOD, "seed": i})
@@ -109,6 +119,8 @@ BAD_STUDIES = [
     ({**GOOD, "problem": "rosenbrock"}, "problem"),
     ({**GOOD, "config": {"rotor": {"radius": 5.0}}}, "config"),
     ({**GOOD, "weif_schedule": [0.2, 1.5]}, "weif_schedule"),
+    ({**GOOD, "kind": "sequential"}, "kind"),
+    ({**GOOD, "problem": "rotor", "kind": "combined", "sweep_designs": 0}, "sweep_designs"),
 ]
 
 
