@@ -18,13 +18,13 @@ Q = diag(W_alpha I_12, (1 - W_alpha)) (Eq. 18, unit diagonals of Q_VR and
 Q_PR as in the paper's sec. IV.C). z^T Q z is then
 W_alpha sum (N_b/rev component)^2 / J_V0^2 + (1 - W_alpha) (J_P / J_P0)^2.
 
-The transfer matrix T is identified once per process and configuration by
-perturbing each harmonic by a quarter of the deflection limit about the
-uncontrolled baseline blade (:func:`baseline_transfer`), in physical units,
-and reused (scaled by the design's own J_V0, J_P0) as the starting T of every
-design, the adaptive secant updates of :func:`simulator.hhc.relaxed_hhc`
-correcting it; it does not depend on W_alpha. Evaluations stay deterministic
-because the starting T is always the baseline's.
+The transfer matrix T is identified on each design, by perturbing each
+harmonic by a quarter of the deflection limit about its uncontrolled trim
+(eight re-trimmed responses), then corrected by the adaptive secant updates of
+:func:`simulator.hhc.relaxed_hhc`; it does not depend on W_alpha. The
+baseline blade's identification (:func:`identify`, once per process and
+configuration) supplies the sensitivities of the periodic state and of the
+trim controls to u, which warm-start every plant call.
 """
 
 import math
@@ -219,10 +219,12 @@ def run_hhc(setup: RotorSetup, config: Config, trim: TrimResult, w_alpha: float,
     w_alpha : float
         W_alpha of Eq. 18.
     transfer : Transfer or None
-        Starting T in physical units and the trim sensitivities that
-        warm-start each plant call (:func:`identify`, normally the
-        baseline's); None identifies T here and starts each call from the
-        previous trim.
+        The trim sensitivities that warm-start each plant call
+        (:func:`identify`, normally the baseline's); None starts each call
+        from the previous trim. T itself is always identified on this
+        design: the baseline's T steers other blades the wrong way (measured
+        on a quick study: 11 of 16 controlled evaluations of other blades
+        stopped at u = 0 after one step that raised J_ACF).
     deadline : float, optional
         ``time.monotonic()`` limit.
 
@@ -242,7 +244,6 @@ def run_hhc(setup: RotorSetup, config: Config, trim: TrimResult, w_alpha: float,
     result = relaxed_hhc(
         lambda u: norm * plant(u), weights(w_alpha), config.flap.harmonics, limit_rad(config),
         relaxation=c.relaxation, max_iterations=c.max_iterations,
-        transfer=None if transfer is None else norm[:, None] * transfer.T,
         z_uncontrolled=norm * z0,
     )
     best = start
