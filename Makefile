@@ -14,8 +14,9 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(BIN)/rotoropt modes --fan-plot out/fan_plot.png
-	$(BIN)/rotoropt run services/studies/rotor_quick.toml --workers 2 --db out/studies.db --out out/rotor
-	@echo "report: out/rotor/report.md (fan plot of the baseline blade: out/fan_plot.png)"
+	rm -f out/reproduce-quick.db
+	$(BIN)/rotoropt reproduce --quick --workers 2
+	@echo "report: out/reproduce-quick/report.md (fan plot of the baseline blade: out/fan_plot.png)"
 
 test: $(STAMP)
 	$(BIN)/ruff check .
