@@ -199,6 +199,10 @@ def _table(header: list[str], rows: list[list]) -> list[str]:
     return lines
 
 
+def _num(x: float) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:+.2f}"
+
+
 def _pct(x: float) -> str:
     return f"{x:.2f}%"
 
@@ -238,6 +242,49 @@ def checks(res: PaperResults) -> dict[str, tuple[bool, str]]:
     out["the combined approach finds Pareto configurations the sequential one misses"] = (
         bool(missed), ", ".join(missed) + " in Table 6" if missed else "no C design in Table 6")
     return out
+
+
+def comparison(res: PaperResults) -> list[tuple[str, float, float]]:
+    """Headline numbers, ours against the paper's: (quantity, ours, paper), percent.
+
+    NaN where our studies have no such design (e.g. no passive design lowers
+    both objectives).
+    """
+    b = res.baseline
+
+    def vib(p):
+        return reduction(p.vibration, b.vibration)
+
+    def pw(p):
+        return reduction(p.power, b.power)
+
+    nan = math.nan
+    rows = []
+    t3 = res.table3
+    best_v = t3[0] if t3 else None
+    best_p = t3[-1] if t3 else None
+    both = [p for p in t3 if vib(p) > 0 and pw(p) > 0]
+    trade = max(both, key=lambda p: min(vib(p), pw(p))) if both else None
+    rows.append(("best passive vibration reduction (P1)", vib(best_v) if t3 else nan, 34.24))
+    rows.append(("  its power reduction", pw(best_v) if t3 else nan, -13.91))
+    rows.append(("best passive power reduction (last P)", pw(best_p) if t3 else nan, 3.30))
+    rows.append(("  its vibration reduction", vib(best_p) if t3 else nan, -30.43))
+    rows.append(("passive trade-off (P2): vibration reduction", vib(trade) if trade else nan,
+                 9.82))
+    rows.append(("  its power reduction", pw(trade) if trade else nan, 2.64))
+    if t3:
+        on_p1 = [p for p in res.sequential if p.blade == best_v.blade]
+        extra = max((vib(p) for p in on_p1), default=nan) - vib(best_v)
+    else:
+        extra = nan
+    rows.append(("flap on P1: extra vibration reduction (points)", extra, 22.83))
+    rows.append(("best vibration reduction, any configuration",
+                 max((vib(p) for p in res.table6), default=nan), 57.07))
+    rows.append(("best power reduction, any configuration",
+                 max((pw(p) for p in res.table6), default=nan), 6.09))
+    rows.append(("baseline with the flap, W_alpha = 1: vibration reduction",
+                 next((vib(p) for p in res.baseline_controlled if p.w_alpha == 1.0), nan), nan))
+    return rows
 
 
 def _hub_chart(res: PaperResults, path: Path) -> None:
@@ -326,6 +373,16 @@ def write_paper_report(store: Store, run: Reproduction, out_dir: str | Path,
     lines += _table(["finding", "holds", "evidence"],
                     [[k, "yes" if ok else "**no**", ev] for k, (ok, ev) in checks(res).items()])
 
+    lines += ["", "## Ours against the paper's (percent of the baseline)", ""]
+    lines += _table(["quantity", "ours", "paper", "difference (points)"], [
+        [q, _num(o), _num(pp), _num(o - pp)] for q, o, pp in comparison(res)])
+    lines += ["", "Known differences of the model (docs/reproduction.md discusses them): "
+              "Peters-He inflow instead of a free wake; the retreating side comes close to "
+              "static stall but exceeds it only marginally at this loading "
+              "(docs/response.md); the blade's fundamental flap frequency moves only "
+              "1.11-1.13 /rev over the design space against the paper's 1.05-1.08 "
+              "(docs/structure.md); the flap is added to every blade, uncontrolled values "
+              "include its mass.", ""]
     lines += ["", "## Table 3: best trade-off passive designs", ""]
     freq = ["ω_L1 (/rev)", "ω_F1 (/rev)", "ω_T1 (/rev)", "θ_1", "θ_2"]
     lines += _table(["design", "vibration reduction", "power reduction", *freq], [
@@ -397,6 +454,8 @@ def write_paper_report(store: Store, run: Reproduction, out_dir: str | Path,
         "study_ids": run.study_ids, "wall_s": run.wall_s, "stage_s": run.stage_s,
         "workers": run.workers, "counts": res.counts,
         "checks": {k: ok for k, (ok, _) in checks(res).items()},
+        "comparison": [{"quantity": q.strip(), "ours": o, "paper": pp}
+                       for q, o, pp in comparison(res)],
         "baseline": {"vibration": b.vibration, "power": b.power},
         "table3": [_row(p, b) for p in res.table3],
         "table4": [_row(p, b) for p in res.table4],

@@ -89,6 +89,8 @@ def test_sequential_driver_sweeps_the_spread_passive_front():
     seen = []
     while not isinstance(step := driver.next(held.rows, 2), str):
         seen.append((step.phase.role, step.phase.control["w_alpha"], step.X))
+        resumed = Driver(spec).next(held.rows, 2)  # a restarted service asks the same
+        assert resumed.phase == step.phase and np.array_equal(resumed.X, step.X)
         held.add(step, [(0.4, 1.0)] * len(step.X))
     assert [(r, w) for r, w, _ in seen] == [("sweep", 0.0), ("baseline", 0.0),
                                             ("sweep", 1.0), ("baseline", 1.0)]
