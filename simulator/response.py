@@ -46,6 +46,7 @@ damped lag modes are brought to their periodic response by Newton shooting
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -940,13 +941,34 @@ class Revolution:
     psi: np.ndarray
     q: np.ndarray
     p: np.ndarray
-    sections: list
+    sections: Sequence
     y_start: np.ndarray
     y_end: np.ndarray
 
     def field(self, name: str) -> np.ndarray:
         """A section quantity over the revolution, (n, n_b, n_a)."""
+        if isinstance(self.sections, SectionSeries):
+            return self.sections.arrays[name].copy()
         return np.array([getattr(s, name) for s in self.sections])
+
+
+class SectionSeries(Sequence):
+    """The :class:`SectionState` of every step of a revolution, stored as arrays.
+
+    ``arrays`` maps each field name of :class:`SectionState` to its values
+    over the steps (n, ...); item i is the :class:`SectionState` of step i.
+    """
+
+    def __init__(self, arrays: dict):
+        self.arrays = arrays
+
+    def __len__(self) -> int:
+        return len(self.arrays["alpha"])
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        return SectionState(**{name: values[i] for name, values in self.arrays.items()})
 
 
 @njit(cache=True)
@@ -1064,9 +1086,8 @@ def march_revolution(setup: RotorSetup, y0: np.ndarray, controls: Controls,
             stage.kernel_args, setup.inflow.kernel_arguments())
         if done < n:
             raise Diverged("the response diverged")
-        sections = [SectionState(aero_states=xs[i],
-                                 **{name: secs[row, i] for row, name in enumerate(_SECTION_ROWS)})
-                    for i in range(n)]
+        sections = SectionSeries({"aero_states": xs,
+                                  **{name: secs[row] for row, name in enumerate(_SECTION_ROWS)}})
         return Revolution(psi=np.arange(n) * (2.0 * math.pi / n), q=qs, p=ps, sections=sections,
                           y_start=y0, y_end=y)
     n = setup.steps_per_rev
