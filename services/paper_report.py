@@ -355,16 +355,29 @@ def _pareto_chart(res: PaperResults, path: Path) -> None:
     plt.close(fig)
 
 
+def timing(store: Store, study_ids: dict[str, int]) -> tuple[float, dict[str, float]]:
+    """Wall time from the first study's submission to the last one's end, and when
+    each study ended after that start, s (from the store: a report written again
+    later, or after a resumed run, keeps them)."""
+    studies = {k: store.get_study(i) for k, i in study_ids.items()}
+    start = min(s.created_at for s in studies.values())
+    ends = {k: (s.finished_at - start).total_seconds() for k, s in studies.items()
+            if s.finished_at is not None}
+    return max(ends.values(), default=math.nan), ends
+
+
 def write_paper_report(store: Store, run: Reproduction, out_dir: str | Path,
                        command: str = "rotoropt reproduce") -> Path:
     """Write ``report.md``, ``fig6_hub_loads.png``, ``fig7_pareto.png`` and ``results.json``."""
     res = collect(store, run.study_ids)
+    wall_s, stage_s = timing(store, run.study_ids)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     b = res.baseline
     lines = ["# Reproduction of Glaz, Friedmann & Liu (AIAA 2008-2178), section IV", "",
-             f"Command: `{command}`; {run.workers} workers; wall time {run.wall_s:.0f} s "
-             f"({run.wall_s / 60:.1f} min).", "",
+             f"Command: `{command}`; {run.workers} workers; wall time {wall_s:.0f} s "
+             f"({wall_s / 60:.1f} min) from the first submission to the last study's end.",
+             "",
              f"Baseline blade (uncontrolled): J_V = {b.vibration:.5f}, J_P = C_P = "
              f"{b.power:.4e}; lag {b.lag1:.3f}, flap {b.flap1:.3f}, torsion "
              f"{b.torsion1:.3f} /rev. Reductions are relative to it (positive: lower).", ""]
@@ -440,18 +453,18 @@ def write_paper_report(store: Store, run: Reproduction, out_dir: str | Path,
     lines += _table(["study", "evaluations", "computed", "reused", "controlled", "failed",
                      "not trimmed", "evaluation CPU time (s)", "finished after (s)"], [
         [k, c["evaluations"], c["computed"], c["reused"], c["controlled"], c["failed"],
-         c["not_trimmed"], f"{c['eval_wall_s']:.0f}", f"{run.stage_s.get(k, math.nan):.0f}"]
+         c["not_trimmed"], f"{c['eval_wall_s']:.0f}", f"{stage_s.get(k, math.nan):.0f}"]
         for k, c in res.counts.items()])
     cpu = sum(c["eval_wall_s"] for c in res.counts.values())
     lines += ["", f"Evaluation time {cpu:.0f} s over {run.workers} workers "
-              f"= {cpu / run.workers:.0f} s of the {run.wall_s:.0f} s wall time; the rest is "
+              f"= {cpu / run.workers:.0f} s of the {wall_s:.0f} s wall time; the rest is "
               "the optimizer (kriging fits, infill searches), queueing and idle workers "
               "between batches.", ""]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     _hub_chart(res, out / "fig6_hub_loads.png")
     _pareto_chart(res, out / "fig7_pareto.png")
     (out / "results.json").write_text(json.dumps({
-        "study_ids": run.study_ids, "wall_s": run.wall_s, "stage_s": run.stage_s,
+        "study_ids": run.study_ids, "wall_s": wall_s, "stage_s": stage_s,
         "workers": run.workers, "counts": res.counts,
         "checks": {k: ok for k, (ok, _) in checks(res).items()},
         "comparison": [{"quantity": q.strip(), "ours": o, "paper": pp}

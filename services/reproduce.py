@@ -13,14 +13,13 @@ submitted twice, so an interrupted reproduction resumes where it stopped.
 """
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from services.optimizer_service import OptimizerService
 from services.store import Store
 from services.study import StudySpec, parse_spec
 
 KINDS = ("passive", "sequential", "combined")
-FINISHED = ("done", "failed", "cancelled")
 
 
 def paper_specs(quick: bool = False, seed: int = 0) -> dict[str, StudySpec]:
@@ -61,11 +60,10 @@ def paper_specs(quick: bool = False, seed: int = 0) -> dict[str, StudySpec]:
 
 @dataclass
 class Reproduction:
-    """The study ids of a reproduction and the wall time of its stages, s."""
+    """The study ids of a reproduction, its workers and this run's wall time, s."""
 
     study_ids: dict[str, int]
     wall_s: float
-    stage_s: dict[str, float] = field(default_factory=dict)
     workers: int = 1
 
 
@@ -103,14 +101,10 @@ def reproduce(store: Store, backend, quick: bool = False, seed: int = 0,
     service = OptimizerService(store, backend, poll_s=0.2, study_ids=set(ids.values()))
 
     def tick() -> None:
-        now = time.monotonic() - start
-        for kind, study_id in ids.items():
-            if kind not in out.stage_s and store.get_study(study_id).state in FINISHED:
-                out.stage_s[kind] = now
         if "sequential" not in ids and store.get_study(ids["passive"]).state == "done":
             ids["sequential"] = find_or_submit(store, specs["sequential"])
             service.study_ids.add(ids["sequential"])
-        out.wall_s = now
+        out.wall_s = time.monotonic() - start
         if on_tick is not None:
             on_tick(out)
 
