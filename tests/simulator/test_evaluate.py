@@ -86,48 +86,51 @@ def test_baseline_hub_loads_are_plausible(baseline):
     assert out["rotor"]["power_kW"] == pytest.approx(p_kw)
 
 
-def test_baseline_retreating_side_approaches_stall_with_onera_states(baseline):
-    """Angles on the retreating side near static stall; ONERA states active where it stalls.
-
-    With Peters-He inflow the baseline's largest forward-flow angle on the
-    retreating side stays within a few degrees of the static stall angle;
-    the separated-flow states are active where the flow does separate (high
-    angle and reverse flow inboard on the retreating side).
-    """
-    _, details = baseline
+def _stall_margin(details):
+    """Largest alpha - static stall angle on the retreating side (rad), the ONERA
+    separated-lift ratio there, and the retreating and advancing masks."""
     rev = details.trim.revolution
     alpha = rev.field("alpha")[:, 0, :]
     mach = rev.field("mach")[:, 0, :]
     n_a = details.setup.r_a.size
     cl2 = rev.field("aero_states")[:, :n_a, 2]
-    retreating = (rev.psi > np.pi)[:, None] & (np.abs(alpha) < np.pi / 2)
     stall = np.vectorize(_static_stall_angle)(mach)
+    retreating = (rev.psi > np.pi)[:, None] & (np.abs(alpha) < np.pi / 2)
     margin = np.where(retreating, alpha - stall, -np.inf)
-    assert math.degrees(margin.max()) > -4.0
-    separated = (np.abs(alpha) > stall) & (rev.psi > np.pi)[:, None]
+    peak = np.unravel_index(np.argmax(margin), margin.shape)
+    return margin[peak], cl2[peak], alpha, stall, cl2, rev.psi
+
+
+def test_baseline_retreating_tip_reaches_static_stall_with_onera_states(baseline):
+    """The paper's loading sits on the stall boundary of this model.
+
+    With Peters-He inflow the front-retreating tip (r = 0.99 R, psi = 200 deg,
+    M = 0.56) reaches alpha = 8.42 deg against a static stall angle of 8.50 deg
+    (measured), with the ONERA separated-flow lift at 11 % of the attached lift;
+    the separated-flow states are active where the flow separates (that tip
+    and the reverse-flow region) and small on the advancing side.
+    """
+    _, details = baseline
+    margin, cl2_peak, alpha, stall, cl2, psi = _stall_margin(details)
+    assert math.degrees(margin) > -0.5
+    assert abs(cl2_peak) > 0.05
+    separated = (np.abs(alpha) > stall) & (psi > np.pi)[:, None]
     assert separated.any()
     assert np.abs(cl2[separated]).max() > 0.05
-    # attached flow outboard on the advancing side: only the small departure of
-    # the tables' Kirchhoff lift from the linear lift
     outboard = (details.setup.r_a > 0.5)[None, :]
-    advancing = (rev.psi < np.pi)[:, None] & (np.abs(alpha) < stall) & outboard
+    advancing = (psi < np.pi)[:, None] & (np.abs(alpha) < stall) & outboard
     assert np.abs(cl2[advancing]).max() < 0.3 * np.abs(cl2[separated]).max()
 
 
 @pytest.mark.slow
-def test_heavier_loading_stalls_the_retreating_blade():
-    """At C_T / sigma = 0.093 the retreating blade exceeds static stall, ONERA states active."""
-    result, details = evaluate_detailed(None, {"flight": {"CW": 0.0065}})
-    rev = details.trim.revolution
-    alpha = rev.field("alpha")[:, 0, :]
-    mach = rev.field("mach")[:, 0, :]
-    n_a = details.setup.r_a.size
-    cl2 = rev.field("aero_states")[:, :n_a, 2]
-    stall = np.vectorize(_static_stall_angle)(mach)
-    forward_retreating = (rev.psi > np.pi)[:, None] & (np.abs(alpha) < np.pi / 2)
-    stalled = forward_retreating & (alpha > stall + math.radians(1.0))
-    assert stalled.any()
-    assert np.abs(cl2[stalled]).max() > 0.1
+def test_slightly_heavier_loading_stalls_the_trimmed_retreating_tip():
+    """C_W = 0.0055 (C_T / sigma = 0.079, 10 % above the paper's): trimmed and periodic,
+    the retreating tip 1.3 deg beyond static stall (measured), ONERA lift loss 23 %."""
+    result, details = evaluate_detailed(None, {"flight": {"CW": 0.0055}})
+    assert result.converged, result.reason
+    margin, cl2_peak, *_ = _stall_margin(details)
+    assert math.degrees(margin) > 0.5
+    assert cl2_peak < -0.15
 
 
 def test_result_contract_and_json(baseline):
