@@ -238,6 +238,14 @@ def checks(res: PaperResults) -> dict[str, tuple[bool, str]]:
             best_flap < best_passive,
             f"best passive {_pct(reduction(best_passive, b.vibration))}, best with the flap "
             f"{_pct(reduction(best_flap, b.vibration)) if math.isfinite(best_flap) else 'n/a'}")
+    if res.baseline_controlled:
+        front = res.table6
+        beaten = [q for q in res.baseline_controlled
+                  if not any(p.vibration <= q.vibration and p.power <= q.power for p in front)]
+        out["the baseline with the flap is inferior to the optimized configurations (Fig. 7)"] = (
+            not beaten, "every baseline point is dominated by a Table 6 configuration"
+            if not beaten else "not dominated: " + ", ".join(
+                f"W_α {q.w_alpha:.2f} ({'/'.join(_reductions(q, b))})" for q in beaten))
     missed = sorted({p.label for p in res.table6 if p.label.startswith("C")})
     out["the combined approach finds Pareto configurations the sequential one misses"] = (
         bool(missed), ", ".join(missed) + " in Table 6" if missed else "no C design in Table 6")
@@ -336,6 +344,7 @@ def _pareto_chart(res: PaperResults, path: Path) -> None:
     ax.plot(*xy(res.combined), "^", color="tab:green", alpha=0.6, label="combined")
     ax.plot(*xy(res.table3), "o", mfc="none", color="0.4", label="passive Pareto (Table 3)")
     ax.plot(*xy(res.baseline_controlled), "x", color="k", ms=8, label="baseline with the flap")
+    ax.plot([0.0], [0.0], "*", color="k", ms=10, label="baseline")
     front = sorted(res.table6, key=lambda p: p.vibration)
     ax.plot(*xy(front), "-", color="tab:red", label="Pareto front (Table 6)")
     for p in front:
