@@ -27,17 +27,20 @@ def paper_specs(quick: bool = False, seed: int = 0) -> dict[str, StudySpec]:
 
     Full: the paper's 200 Latin-hypercube designs, W = 0, 0.25, 0.5, 0.75, 1
     and Pareto EGO, the W_alpha sweep 0-1 over 6 passive and 5 combined Pareto
-    designs; the EGO runs of each study share 160 evaluations beyond the
-    initial design (each run also stops on the paper's rule). Quick: the same
-    workflow with 6 initial designs, 4 infill evaluations, W = 0 and 1,
-    W_alpha 0 and 1 over 2 designs, for a smoke test in minutes.
+    designs; the EGO runs of each study share 240 evaluations beyond the
+    initial design, in iterations of 8 designs (each run also stops on the
+    paper's rule, which counts iterations: with iterations of 2, one per pair
+    of workers, every run stopped after two of them, 26 infill evaluations in
+    all). Quick: the same workflow with 6 initial designs, 4 infill
+    evaluations, W = 0 and 1, W_alpha 0 and 1 over 2 designs, for a smoke test
+    in minutes.
     """
     if quick:
         sizes = {"initial_samples": 6, "budget": 10, "weights": [0.0, 1.0],
                  "w_alpha": [0.0, 1.0]}
         designs = {"sequential": 2, "combined": 2}
     else:
-        sizes = {"initial_samples": 200, "budget": 360}
+        sizes = {"initial_samples": 200, "budget": 440, "batch_size": 8}
         designs = {"sequential": 6, "combined": 5}
     label = " (quick)" if quick else ""
     specs = {}
