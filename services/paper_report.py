@@ -320,7 +320,13 @@ def _hub_chart(res: PaperResults, path: Path) -> None:
                [abs(p.hub.get(c, math.nan)) for c in HUB_COMPONENTS], width, label=name)
     ax.set_xticks(x, [f"{c[0]}4{c[1].upper()}" for c in HUB_COMPONENTS])
     ax.set_ylabel("4/rev hub load (non-dimensional)")
-    ax.set_title("Vibratory hub loads of the passive designs (cf. paper Fig. 6)")
+    _finish(fig, ax, "Vibratory hub loads of the passive designs (cf. paper Fig. 6)", path)
+
+
+def _finish(fig, ax, title: str, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -357,11 +363,7 @@ def _pareto_chart(res: PaperResults, path: Path) -> None:
     ax.axvline(0, color="0.8", lw=0.8)
     ax.set_xlabel("vibration reduction, % of baseline J_V")
     ax.set_ylabel("power reduction, % of baseline J_P")
-    ax.set_title("Active/passive configurations (cf. paper Fig. 7)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, ax, "Active/passive configurations (cf. paper Fig. 7)", path)
 
 
 def timing(store: Store, study_ids: dict[str, int]) -> tuple[float, dict[str, float]]:
