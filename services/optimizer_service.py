@@ -228,8 +228,17 @@ class Driver:
         return ()
 
     def ego(self, phase: Phase, evaluations: list[Evaluation], batch_size: int) -> EGO:
-        """The EGO of ``phase``, told the group's earlier data then its own batches in order."""
-        group_rows = [e for e in evaluations if self.phases[e.phase].group == phase.group]
+        """The EGO of ``phase``, told the group's earlier data then its own batches in order.
+
+        An uncontrolled rotor EGO run is also told the baseline blade (evaluated
+        first, under the same conditions): the design it is to improve on.
+        """
+        group_rows = [
+            e for e in evaluations
+            if self.phases[e.phase].group == phase.group or (
+                self.phases[e.phase].role == "baseline" and phase.control is None
+                and self.phases[e.phase].control is None)
+        ]
         prior = [e for e in group_rows if e.phase < phase.index or e.batch == 0]
         own = [e for e in group_rows if e.phase == phase.index and e.batch > 0]
         constraints = self._constraint_names(group_rows)

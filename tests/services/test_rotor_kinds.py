@@ -86,6 +86,9 @@ def test_sequential_driver_sweeps_the_spread_passive_front():
     front = [(0.5, 1.2), (0.8, 0.9), (1.1, 0.7), (1.2, 1.3)]  # 3 non-dominated, 1 dominated
     held.add(step, front)
     initial = step.X
+    told = driver.ego(step.phase, held.rows, 2).X  # the baseline blade first, then the LHS
+    np.testing.assert_array_equal(told[0], [base[n] for n in driver.space.names])
+    np.testing.assert_array_equal(told[1:], initial)
     seen = []
     while not isinstance(step := driver.next(held.rows, 2), str):
         seen.append((step.phase.role, step.phase.control["w_alpha"], step.X))
@@ -112,6 +115,8 @@ def test_combined_sweep_sets_w_alpha_and_skips_what_the_study_holds():
     X[0, -1] = 1.0  # a design the EGO found at W_alpha = 1 exactly
     step.X = X
     held.add(step, [(0.5, 1.2), (0.8, 0.9), (1.1, 0.7), (1.2, 1.3)])
+    # the uncontrolled baseline is not data of the controlled EGO
+    np.testing.assert_array_equal(driver.ego(step.phase, held.rows, 2).X, X)
     first = driver.next(held.rows, 2)
     assert first.phase.control == {"mode": "hhc"} and first.phase.w_alpha == 0.5
     assert first.X.shape == (3, 16) and np.all(first.X[:, -1] == 0.5)
