@@ -5,7 +5,8 @@ Each pass of :meth:`OptimizerService.tick`
 1. reconciles the store with the queue: every outstanding evaluation is asked
    for by its job id; results are collected (idempotently, by evaluation id),
    failures and lost jobs are enqueued again up to the retry limit and then
-   marked failed with the reason, evaluations never enqueued are enqueued;
+   marked failed with the reason, evaluations never enqueued are enqueued
+   (each study a fair share of the queue at a time);
 2. for every active study with nothing outstanding, rebuilds the EGO state
    from the stored evaluations (told in the order they were proposed, so a
    restarted service asks exactly what the first one would have), and asks for
@@ -21,6 +22,7 @@ import os
 import socket
 import time
 import uuid
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +38,8 @@ log = logging.getLogger("rotoropt.optimizer")
 
 #: Name of the store's lease held by the one optimizer service driving it.
 LEASE = "optimizer"
+#: Jobs one study may have in the queue per live worker (the rest wait in the store).
+QUEUED_PER_WORKER = 2
 
 
 #: What a phase evaluates: an EGO run, the baseline blade, or a W_alpha sweep.
@@ -437,8 +441,18 @@ class OptimizerService:
             self.store.mark_running(e.id)
         return False
 
+    def queue_share(self) -> int:
+        """Jobs of one study in the queue at once (:data:`QUEUED_PER_WORKER` per live worker)."""
+        return QUEUED_PER_WORKER * max(1, self.backend.workers())
+
     def reconcile(self) -> set[int | None]:
-        """One reconciliation pass; returns the ids of studies whose evaluations finished."""
+        """One reconciliation pass; returns the ids of studies whose evaluations finished.
+
+        Evaluations not yet enqueued are enqueued, oldest first, while their
+        study has fewer than :meth:`queue_share` jobs in the queue, so that one
+        study's long initial design does not hold back the batches of the
+        others (single analyses are always enqueued).
+        """
         outstanding = self.store.outstanding()
         if self.study_ids is not None:
             outstanding = [
@@ -447,11 +461,17 @@ class OptimizerService:
         submitted = [e for e in outstanding if e.job_id]
         states = self.backend.states([e.job_id for e in submitted])
         changed = set()
-        for e in outstanding:
-            if not e.job_id:
-                self.submit(e)
-            elif self.collect(e, states[e.job_id]):
+        queued = Counter()
+        for e in submitted:
+            if self.collect(e, states[e.job_id]):
                 changed.add(e.study_id)
+            else:
+                queued[e.study_id] += 1
+        share = self.queue_share()
+        for e in outstanding:
+            if not e.job_id and (e.study_id is None or queued[e.study_id] < share):
+                self.submit(e)
+                queued[e.study_id] += 1
         return changed
 
     def _cancel_stopped(self) -> None:
@@ -522,9 +542,14 @@ class OptimizerService:
                 }
             )
         added = self.store.add_evaluations(rows)
+        queued = sum(
+            1 for e in self.store.study_evaluations(study.id)
+            if e.job_id and e.state in ("pending", "running")
+        )
         for e in added:
-            if e.state == "pending":
+            if e.state == "pending" and queued < self.queue_share():
                 self.submit(e)
+                queued += 1
 
     def tick(self) -> bool:
         """One pass: cancellations, reconciliation, then every active study.

@@ -39,6 +39,18 @@ def test_weighted_sum_phases_share_the_initial_design(store, pool):
     assert summary["batch_size"] == 2 and summary["pareto"]
 
 
+def test_a_long_initial_design_does_not_hold_back_another_study(store, pool):
+    long = new_study(store, initial_samples=40, budget=40, eval_delay_s=0.2)
+    short = new_study(store, initial_samples=4, budget=4, eval_delay_s=0.2, seed=2)
+    _, thread = service_thread(store, pool)
+    wait_for(lambda: store.get_study(short).state == "done", what="the short study")
+    assert store.counts(long)["done"] <= 20  # the short one did not wait for the 40
+    thread.join(120)
+    assert not thread.is_alive() and not thread.errors
+    assert_complete(store, long, 40)
+    assert_complete(store, short, 4)
+
+
 def test_cancel_stops_the_study_and_fails_what_was_outstanding(store, pool):
     study = new_study(store, initial_samples=12, budget=12, eval_delay_s=0.5)
     _, thread = service_thread(store, pool)
