@@ -401,8 +401,8 @@ def write_paper_report(store: Store, run: Reproduction, out_dir: str | Path,
     lines += _table(["quantity", "ours", "paper", "difference (points)"], [
         [q, _num(o), _num(pp), _num(o - pp)] for q, o, pp in comparison(res)])
     lines += ["", "Known differences of the model (docs/reproduction.md discusses them): "
-              "Peters-He inflow instead of a free wake; the retreating side comes close to "
-              "static stall but exceeds it only marginally at this loading "
+              "Peters-He inflow instead of a free wake; the retreating tip reaches static "
+              "stall within 0.1 deg but does not exceed it at this loading "
               "(docs/response.md); the blade's fundamental flap frequency moves only "
               "1.11-1.13 /rev over the design space against the paper's 1.05-1.08 "
               "(docs/structure.md); the flap is added to every blade, uncontrolled values "
