@@ -29,6 +29,7 @@ from simulator.structure.blade import blade_properties, rotor_polar_inertia
 from simulator.structure.fast_modal import (
     design_matrix,
     modal_frequencies,
+    modal_mesh,
     rotor_polar_inertia_batch,
 )
 from simulator.structure.modes import ModalModel
@@ -113,10 +114,10 @@ def cheap_constraints_batch(config: Config, designs) -> np.ndarray:
         g <= 0 feasible, columns :data:`CHEAP_CONSTRAINT_NAMES`; equal to
         :func:`cheap_constraints` to rounding.
     """
-    X = design_matrix(designs)
-    freq = modal_frequencies(config, np.vstack([X, design_matrix([baseline_design()])]))
-    fundamental = {k: freq.frequency(k, 1)[:-1] for k in ("lag", "flap", "torsion")}
-    g = _frequency_g(fundamental, freq.per_rev[:-1], config)
+    freq = modal_frequencies(config, design_matrix(designs))
+    fundamental = {k: freq.frequency(k, 1) for k in ("lag", "flap", "torsion")}
+    g = _frequency_g(fundamental, freq.per_rev, config)
     ip = rotor_polar_inertia_batch(config, freq.mass)
-    g["autorotation"] = 1.0 - (ip[:-1] / ip[-1]) / config.constraints.ip_ratio_min
+    ip0 = modal_mesh(config).baseline_polar_inertia
+    g["autorotation"] = 1.0 - (ip / ip0) / config.constraints.ip_ratio_min
     return np.column_stack([g[name] for name in CHEAP_CONSTRAINT_NAMES])

@@ -24,6 +24,7 @@ The results agree with the reference path to rounding
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import sparse
 
 from simulator.config import Config
@@ -35,7 +36,6 @@ from simulator.structure.beam import (
     _element_dofs,
     _quadrature,
     element_nodes,
-    generalized_eigh,
     hermite,
     lagrange2,
 )
@@ -86,13 +86,26 @@ class ModalMesh:
         each interval, N s^2 / (kg/m).
     polar_weights : array (n_int,)
         Integral of r^2 dr over each interval with the reference quadrature, m^3.
-    stiffness_map, mass_map : sparse matrix (n_free^2, n_terms n_q)
+    stiffness_map, mass_map : tuple of arrays (entry, column, value)
         Map from the coefficients of the stiffness (mass) terms at the points,
-        stacked term after term in the order of ``_TERMS``, to the entries.
+        stacked term after term in the order of ``_TERMS`` (the columns), to
+        the entries of the flattened matrix (n_free^2): entry += value *
+        coefficient[column], in coordinate form.
     family : array (n_free,) of str
         Family of each free dof.
+    family_id : array (n_free,) of int
+        Its index in :data:`FAMILIES`.
+    blocks : tuple of two int arrays
+        The free dofs of the flap-lag-torsion problem and of the axial one.
     segment, in_fitting, carries_ns : arrays (n_int,)
         Design segment (1-4), inside the root fitting, outboard of 0.68 R.
+    wall_columns : array (3, n_int) of int
+        Column of ``X`` holding t1, t2, t3 on each interval.
+    baseline : dict
+        Section values of the baseline blade on each interval (without m_ns),
+        arrays (n_int,), the names of :func:`interval_properties`.
+    baseline_polar_inertia : float
+        I_P0, the rotor polar inertia of the baseline design, kg m^2.
     """
 
     edges: np.ndarray
@@ -100,15 +113,21 @@ class ModalMesh:
     interval: np.ndarray
     tension: np.ndarray
     polar_weights: np.ndarray
-    stiffness_map: sparse.csr_matrix
-    mass_map: sparse.csr_matrix
+    stiffness_map: tuple[np.ndarray, np.ndarray, np.ndarray]
+    mass_map: tuple[np.ndarray, np.ndarray, np.ndarray]
     family: np.ndarray
+    family_id: np.ndarray
+    blocks: tuple[np.ndarray, np.ndarray]
     segment: np.ndarray
     in_fitting: np.ndarray
     carries_ns: np.ndarray
+    wall_columns: np.ndarray
+    baseline: dict
+    baseline_polar_inertia: float
 
 
 _MESHES: dict[str, ModalMesh] = {}
+_BY_IDENTITY: dict[int, tuple[Config, ModalMesh]] = {}
 
 
 def _stations(edges_m: np.ndarray) -> np.ndarray:
@@ -200,22 +219,51 @@ def _build_mesh(config: Config) -> ModalMesh:
     family[end + 1::2] = "axial"
     mid = 0.5 * (frac[:-1] + frac[1:])
     fit = max(config.blade.root_fitting, config.rotor.hub_offset)
+    family = family[DOF_PER_NODE:].astype(str)
+    family_id = np.array([FAMILIES.index(f) for f in family])
+    segment = 1 + np.minimum((mid / 0.25).astype(int), 3)
+    col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
+    base = baseline_stations(config)
+    rows = [next(v for lo, hi, v in base["rows"] if lo <= m <= hi) for m in mid]
+    baseline = {name: np.array([row[name] for row in rows]) for name in
+                ("mass", "EI_flap", "EI_lag", "GJ", "EA", "polar_inertia", "cg_offset")}
+    baseline["dI"] = np.array([row["mass_inertia_lag"] - row["mass_inertia_flap"]
+                               for row in rows])
     return ModalMesh(
         edges=edges, x=x, interval=interval, tension=tension, polar_weights=polar,
-        stiffness_map=sparse.hstack([terms[t[0]] for t in _TERMS if t[1] == "K"]).tocsr(),
-        mass_map=sparse.hstack([terms[t[0]] for t in _TERMS if t[1] == "M"]).tocsr(),
-        family=family[DOF_PER_NODE:].astype(str),
-        segment=1 + np.minimum((mid / 0.25).astype(int), 3),
-        in_fitting=mid < fit, carries_ns=mid >= NS_MASS_START,
+        stiffness_map=_coordinates(sparse.hstack([terms[t[0]] for t in _TERMS if t[1] == "K"])),
+        mass_map=_coordinates(sparse.hstack([terms[t[0]] for t in _TERMS if t[1] == "M"])),
+        family=family, family_id=family_id,
+        blocks=(np.flatnonzero(family != "axial"), np.flatnonzero(family == "axial")),
+        segment=segment, in_fitting=mid < fit, carries_ns=mid >= NS_MASS_START,
+        wall_columns=np.array([[col[f"{w}_{g}"] for g in segment] for w in ("t1", "t2", "t3")]),
+        baseline=baseline,
+        baseline_polar_inertia=config.rotor.n_blades * float(baseline["mass"] @ polar),
     )
 
 
+def _coordinates(matrix: sparse.spmatrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    coo = sparse.coo_matrix(matrix)
+    coo.sum_duplicates()
+    return coo.row.astype(np.int64), coo.col.astype(np.int64), coo.data.astype(float)
+
+
 def modal_mesh(config: Config) -> ModalMesh:
-    """The cached :class:`ModalMesh` of ``config`` (parametric blades only)."""
+    """The cached :class:`ModalMesh` of ``config`` (parametric blades only).
+
+    Cached by the configuration's contents, and by the object itself (a
+    configuration is immutable) so that repeated calls skip serializing it.
+    """
+    hit = _BY_IDENTITY.get(id(config))
+    if hit is not None and hit[0] is config:
+        return hit[1]
     key = config.model_dump_json()
     mesh = _MESHES.get(key)
     if mesh is None:
         mesh = _MESHES[key] = _build_mesh(config)
+    if len(_BY_IDENTITY) > 64:
+        _BY_IDENTITY.clear()
+    _BY_IDENTITY[id(config)] = (config, mesh)
     return mesh
 
 
@@ -243,43 +291,42 @@ def interval_properties(config: Config, X: np.ndarray) -> dict:
     mesh = modal_mesh(config)
     n, n_int = X.shape[0], mesh.segment.size
     col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
-    seg = mesh.segment
-    t = {w: X[:, [col[f"{w}_{s}"] for s in seg]] * 1e-3 for w in ("t1", "t2", "t3")}
+    t1, t2, t3 = (X[:, c] * 1e-3 for c in mesh.wall_columns)
     ns = np.where(mesh.carries_ns[None, :], X[:, [col["mns"]]] * M0, 0.0)
     walls = np.array([ALL_VARIABLES[w].baseline for w in WALL_NAMES])
     is_base = np.all(X[:, [col[w] for w in WALL_NAMES]] == walls[None, :], axis=1)
 
-    out = {k: np.empty((n, n_int)) for k in
-           ("mass", "EI_flap", "EI_lag", "GJ", "EA", "polar_inertia", "dI", "cg_offset")}
     box = ~is_base
-    if box.any():
-        try:
-            p = section_properties_batch(
-                section_template(config), t["t1"][box].ravel(), t["t2"][box].ravel(),
-                t["t3"][box].ravel(), ns[box].ravel())
-        except InputError as err:
-            raise InputError(f"{err.field}_*", err.message) from None
-        k = np.where(mesh.in_fitting, config.blade.root_fitting_stiffness, 1.0)[None, :]
-        shape = (int(box.sum()), n_int)
-        out["mass"][box] = p["mass"].reshape(shape)
-        out["EI_flap"][box] = k * p["EI_flap"].reshape(shape)
-        out["EI_lag"][box] = k * p["EI_lag"].reshape(shape)
-        out["GJ"][box] = k * p["GJ"].reshape(shape)
-        out["EA"][box] = p["EA"].reshape(shape)
-        out["polar_inertia"][box] = p["polar_inertia"].reshape(shape)
-        out["dI"][box] = (p["mass_inertia_lag"] - p["mass_inertia_flap"]).reshape(shape)
-        out["cg_offset"][box] = (p["x_ea"] - p["x_cg"]).reshape(shape)
-    if is_base.any():
-        base = baseline_stations(config)
-        frac = mesh.edges / config.rotor.radius
-        for i in range(n_int):
-            mid = 0.5 * (frac[i] + frac[i + 1])
-            row = next(v for lo, hi, v in base["rows"] if lo <= mid <= hi)
-            out["mass"][is_base, i] = row["mass"] + ns[is_base, i]
-            for name in ("EI_flap", "EI_lag", "GJ", "EA", "polar_inertia", "cg_offset"):
-                out[name][is_base, i] = row[name]
-            out["dI"][is_base, i] = row["mass_inertia_lag"] - row["mass_inertia_flap"]
+    if box.all():
+        out = _box_intervals(config, t1, t2, t3, ns)
+    else:
+        out = {k: np.broadcast_to(v, (n, n_int)).copy() for k, v in mesh.baseline.items()}
+        out["mass"] = out["mass"] + ns
+        if box.any():
+            for k, v in _box_intervals(config, t1[box], t2[box], t3[box], ns[box]).items():
+                out[k][box] = v
     return out
+
+
+def _box_intervals(config: Config, t1, t2, t3, ns) -> dict:
+    """:func:`interval_properties` of box designs: walls and m_ns (n, n_int), m, kg/m."""
+    mesh = modal_mesh(config)
+    try:
+        p = section_properties_batch(section_template(config), t1.ravel(), t2.ravel(),
+                                     t3.ravel(), ns.ravel())
+    except InputError as err:
+        raise InputError(f"{err.field}_*", err.message) from None
+    k = np.where(mesh.in_fitting, config.blade.root_fitting_stiffness, 1.0)
+    return {
+        "mass": p["mass"].reshape(t1.shape),
+        "EI_flap": k * p["EI_flap"].reshape(t1.shape),
+        "EI_lag": k * p["EI_lag"].reshape(t1.shape),
+        "GJ": k * p["GJ"].reshape(t1.shape),
+        "EA": p["EA"].reshape(t1.shape),
+        "polar_inertia": p["polar_inertia"].reshape(t1.shape),
+        "dI": (p["mass_inertia_lag"] - p["mass_inertia_flap"]).reshape(t1.shape),
+        "cg_offset": (p["x_ea"] - p["x_cg"]).reshape(t1.shape),
+    }
 
 
 @dataclass(frozen=True)
@@ -312,65 +359,114 @@ class ModalFrequencies:
         return out
 
 
-def _point_values(config: Config, X: np.ndarray, props: dict) -> dict:
+def _coefficients(config: Config, X: np.ndarray, props: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of the stiffness and mass terms at the quadrature points, stacked
+    term after term in the order of ``_TERMS``: arrays (n, n_K n_q) and (n, n_M n_q)."""
     mesh = modal_mesh(config)
-    q = mesh.interval
-    vals = {k: v[:, q] for k, v in props.items()}
-    omega2 = config.rotor.omega**2
-    vals["T"] = omega2 * (props["mass"] @ mesh.tension.T)
+    q, x = mesh.interval, mesh.x
+    O2 = config.rotor.omega**2
+    T = O2 * (props["mass"] @ mesh.tension.T)
     # pretwist: linear between the interval ends (as the reference interpolation)
-    R = config.rotor.radius
-    frac = mesh.edges / R
     col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
     theta_nodes = np.stack([np.full(X.shape[0], config.blade.twist_root_deg),
                             X[:, col["theta1_deg"]], X[:, col["theta2_deg"]]], axis=1)
+    frac = mesh.edges / config.rotor.radius
     basis = np.array([np.interp(frac, [0.0, 0.5, 1.0], row) for row in np.eye(3)])
     theta_edges = np.radians(theta_nodes @ basis)
     a, b = mesh.edges[q], mesh.edges[q + 1]
     ta, tb = theta_edges[:, q], theta_edges[:, q + 1]
-    vals["theta"] = ta + (mesh.x - a) / (b - a) * (tb - ta)
-    return vals
-
-
-def _coefficients(config: Config, v: dict, x: np.ndarray) -> dict:
-    O2 = config.rotor.omega**2
-    c, s = np.cos(v["theta"]), np.sin(v["theta"])
-    m, eg = v["mass"], v["cg_offset"]
-    return {
-        "kvv_bend": v["EI_lag"] * c**2 + v["EI_flap"] * s**2,
-        "kww_bend": v["EI_flap"] * c**2 + v["EI_lag"] * s**2,
-        "kvw_bend": (v["EI_lag"] - v["EI_flap"]) * s * c,
-        "kpp_gj": v["GJ"],
-        "kuu_ea": v["EA"],
-        "kww_t": v["T"],
-        "kvv_t": v["T"],
+    theta = ta + (x - a) / (b - a) * (tb - ta)
+    c, s = np.cos(theta), np.sin(theta)
+    m, eg = props["mass"][:, q], props["cg_offset"][:, q]
+    EIf, EIl = props["EI_flap"][:, q], props["EI_lag"][:, q]
+    coef = {
+        "kvv_bend": EIl * c**2 + EIf * s**2,
+        "kww_bend": EIf * c**2 + EIl * s**2,
+        "kvw_bend": (EIl - EIf) * s * c,
+        "kpp_gj": props["GJ"][:, q],
+        "kuu_ea": props["EA"][:, q],
+        "kww_t": T,
+        "kvv_t": T,
         "kvv_soft": -m * O2,
         "kuu_soft": -m * O2,
-        "kpp_prop": O2 * v["dI"] * np.cos(2 * v["theta"]),
+        "kpp_prop": O2 * props["dI"][:, q] * np.cos(2 * theta),
         "kwp": m * O2 * x * eg * c,
         "kvp_1": -m * O2 * x * eg * s,
         "kvp_2": m * O2 * eg * s,
         "mww": m,
         "mvv": m,
         "muu": m,
-        "mpp": v["polar_inertia"],
+        "mpp": props["polar_inertia"][:, q],
         "mwp": m * eg * c,
         "mvp": -m * eg * s,
     }
-
-
-def assemble_batch(config: Config, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Mass and stiffness matrices (n, n_free, n_free) of the designs ``X`` and their
-    interval properties."""
-    mesh = modal_mesh(config)
-    props = interval_properties(config, X)
-    coef = _coefficients(config, _point_values(config, X, props), mesh.x)
-    n_free = mesh.family.size
     ck = np.concatenate([coef[t[0]] for t in _TERMS if t[1] == "K"], axis=1)
     cm = np.concatenate([coef[t[0]] for t in _TERMS if t[1] == "M"], axis=1)
-    K = (mesh.stiffness_map @ ck.T).T.reshape(-1, n_free, n_free)
-    M = (mesh.mass_map @ cm.T).T.reshape(-1, n_free, n_free)
-    return K, M, props
+    return ck, cm
+
+
+@njit(cache=True)
+def _apply_map(entry, column, value, coefficients, n_free):
+    """The matrix (n_free, n_free) of one design from its stacked term coefficients."""
+    flat = np.zeros(n_free * n_free)
+    for i in range(entry.size):
+        flat[entry[i]] += value[i] * coefficients[column[i]]
+    return flat.reshape(n_free, n_free)
+
+
+@njit(cache=True)
+def _block_eigh(K, M, dofs):
+    """Eigenvalues and vectors of the block ``dofs`` of K x = lambda M x.
+
+    The algorithm of :func:`~simulator.structure.beam.generalized_eigh`
+    (Cholesky reduction, then the Rayleigh quotient of each vector), compiled.
+    """
+    n = dofs.size
+    Kb = np.empty((n, n))
+    Mb = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            Kb[i, j] = K[dofs[i], dofs[j]]
+            Mb[i, j] = M[dofs[i], dofs[j]]
+    L_inv = np.linalg.inv(np.linalg.cholesky(Mb))
+    L_inv_t = np.ascontiguousarray(L_inv.T)
+    A = L_inv @ Kb @ L_inv_t
+    A = 0.5 * (A + A.T)
+    _, Z = np.linalg.eigh(A)
+    V = L_inv_t @ Z
+    KV = Kb @ V
+    MV = Mb @ V
+    lam = np.empty(n)
+    for j in range(n):
+        lam[j] = np.sum(V[:, j] * KV[:, j]) / np.sum(V[:, j] * MV[:, j])
+    return lam, V, Mb
+
+
+@njit(cache=True)
+def _modes_kernel(ck, cm, k_map, m_map, n_free, dofs, axial_dofs, family_id, n_families):
+    """Eigenvalues (n, n_free) of every design, the flap-lag-torsion block first, and
+    the family of each mode (the family holding most of its kinetic energy)."""
+    n = ck.shape[0]
+    n_a = dofs.size
+    lam = np.empty((n, n_free))
+    fam = np.empty((n, n_free), dtype=np.int64)
+    block_family = family_id[dofs]
+    for d in range(n):
+        K = _apply_map(k_map[0], k_map[1], k_map[2], ck[d], n_free)
+        M = _apply_map(m_map[0], m_map[1], m_map[2], cm[d], n_free)
+        lam_a, V, Mb = _block_eigh(K, M, dofs)
+        for j in range(n_a):
+            energy = np.zeros(n_families)
+            for i in range(n_a):
+                for k in range(n_a):
+                    if block_family[i] == block_family[k]:
+                        energy[block_family[i]] += V[i, j] * Mb[i, k] * V[k, j]
+            lam[d, j] = lam_a[j]
+            fam[d, j] = np.argmax(energy)
+        lam_u, _, _ = _block_eigh(K, M, axial_dofs)
+        lam[d, n_a:] = lam_u
+        fam[d, n_a:] = family_id[axial_dofs[0]]
+    return lam, fam
 
 
 def modal_frequencies(config: Config, designs) -> ModalFrequencies:
@@ -386,29 +482,13 @@ def modal_frequencies(config: Config, designs) -> ModalFrequencies:
         raise InputError("blade.kind", "the batch modal analysis needs the parametric blade")
     X = design_matrix(designs)
     mesh = modal_mesh(config)
-    K, M, props = assemble_batch(config, X)
+    props = interval_properties(config, X)
+    ck, cm = _coefficients(config, X, props)
     # the axial dofs couple to nothing else in this beam: two smaller problems
-    axial = mesh.family == "axial"
-    omega_parts, family_parts, lams = [], [], []
-    for block in (~axial, axial):
-        Kb, Mb = K[:, block][:, :, block], M[:, block][:, :, block]
-        lam, vecs = generalized_eigh(Kb, Mb)
-        fam = mesh.family[block]
-        lams.append(lam)
-        omega_parts.append(np.sqrt(np.clip(lam, 0.0, None)))
-        if block is axial:
-            family_parts.append(np.full(lam.shape, FAMILIES.index("axial")))
-            continue
-        energy = np.stack([
-            np.einsum("nim,nim->nm", vecs[:, sel], Mb[:, sel][:, :, sel] @ vecs[:, sel])
-            if sel.any() else np.zeros(lam.shape)
-            for sel in (fam == f for f in FAMILIES)
-        ])
-        family_parts.append(np.argmax(energy, axis=0))
-    omega = np.concatenate(omega_parts, axis=1)
-    fam_id = np.concatenate(family_parts, axis=1)
-    order = np.argsort(np.concatenate(lams, axis=1), axis=1, kind="stable")
-    omega = np.take_along_axis(omega, order, axis=1)
+    lam, fam_id = _modes_kernel(ck, cm, mesh.stiffness_map, mesh.mass_map, mesh.family.size,
+                                mesh.blocks[0], mesh.blocks[1], mesh.family_id, len(FAMILIES))
+    order = np.argsort(lam, axis=1, kind="stable")
+    omega = np.sqrt(np.clip(np.take_along_axis(lam, order, axis=1), 0.0, None))
     fam_id = np.take_along_axis(fam_id, order, axis=1)
     n_modes = config.models.modes
     # index of each mode within its family, 1-based, and the retained modes
@@ -432,4 +512,3 @@ def modal_frequencies(config: Config, designs) -> ModalFrequencies:
 def rotor_polar_inertia_batch(config: Config, mass: np.ndarray) -> np.ndarray:
     """I_P of the rotor for interval masses ``mass`` (n, n_int), kg m^2 (paper Eq. 7)."""
     return config.rotor.n_blades * (mass @ modal_mesh(config).polar_weights)
-

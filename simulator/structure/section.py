@@ -35,9 +35,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 
 from simulator.errors import InputError
-from simulator.structure.thin_walled import cell_properties, cell_properties_batch
+from simulator.structure.thin_walled import cell_kernel, cell_properties
 
 
 def naca_half_thickness(x_over_c: np.ndarray, thickness_ratio: float) -> np.ndarray:
@@ -266,7 +267,7 @@ def section_properties_batch(template: SectionInputs, t1: np.ndarray, t2: np.nda
         When some walls do not fit in the section (as :func:`section_properties`).
     """
     s = template
-    t1, t2, t3 = (np.asarray(t, dtype=float) for t in (t1, t2, t3))
+    t1, t2, t3 = (np.ascontiguousarray(t, dtype=float) for t in (t1, t2, t3))
     c = s.chord
     h1 = 2.0 * c * float(naca_half_thickness(s.x1 / c, s.thickness_ratio))
     h2 = 2.0 * c * float(naca_half_thickness(s.x2 / c, s.thickness_ratio))
@@ -278,30 +279,65 @@ def section_properties_batch(template: SectionInputs, t1: np.ndarray, t2: np.nda
         )
     if np.any(t2 + t3 >= width):
         raise InputError("t2", f"front and rear walls wider than the {width * 1e3:.1f} mm spar")
-    zt = h / 2.0 - t1 / 2.0
-    xf = s.x1 + t2 / 2.0
-    xr = s.x2 - t3 / 2.0
-    points = np.stack([np.stack([xf, -zt], -1), np.stack([xr, -zt], -1),
-                       np.stack([xr, zt], -1), np.stack([xf, zt], -1)], axis=1)
-    box = cell_properties_batch(points, np.stack([t1, t3, t1, t2], axis=1))
     E = s.youngs_modulus
-    G = E / (2.0 * (1.0 + s.poisson))
-    ei_box = E * box["I_xx"]
-    x_ea = (ei_box * box["x_sc"] + s.fixed_EI_flap * s.fixed_shear_centre_x) / (
-        ei_box + s.fixed_EI_flap)
-    ea_box = E * box["area"]
-    x_tc = (ea_box * box["x_c"] + s.fixed_EA * s.fixed_tension_x) / (ea_box + s.fixed_EA)
-    ei_lag = (E * box["I_zz"] + s.fixed_EI_lag + ea_box * (box["x_c"] - x_tc) ** 2
-              + s.fixed_EA * (s.fixed_tension_x - x_tc) ** 2)
-    f0, f1, f2, fz = _filler_moments(c, s.thickness_ratio, s.x1, s.x2, h, s.rho_filler)
-    box_m = s.rho_struct * box["area"]
-    ns = np.asarray(nonstructural_mass, dtype=float)
-    mass = box_m + f0 + s.fixed_mass + ns
-    x_cg = (box_m * box["x_c"] + f1 + s.fixed_mass * s.fixed_mass_x + ns * x_ea) / mass
-    i_flap = s.rho_struct * box["I_xx"] + fz
-    i_lag = (s.rho_struct * (box["I_zz"] + box["area"] * (box["x_c"] - x_ea) ** 2)
-             + (f2 - 2.0 * x_ea * f1 + x_ea**2 * f0)
-             + s.fixed_polar_inertia + s.fixed_mass * (s.fixed_mass_x - x_ea) ** 2)
-    return dict(EA=ea_box + s.fixed_EA, EI_flap=ei_box + s.fixed_EI_flap, EI_lag=ei_lag,
-                GJ=G * box["torsion_constant"] + s.fixed_GJ, mass=mass, x_cg=x_cg, x_ea=x_ea,
-                mass_inertia_flap=i_flap, mass_inertia_lag=i_lag, polar_inertia=i_flap + i_lag)
+    fixed = np.array([s.fixed_EI_flap, s.fixed_shear_centre_x, s.fixed_EA, s.fixed_tension_x,
+                      s.fixed_EI_lag, s.fixed_mass, s.fixed_mass_x, s.fixed_polar_inertia])
+    material = np.array([E, E / (2.0 * (1.0 + s.poisson)), s.rho_struct, s.fixed_GJ])
+    filler = np.array(_filler_moments(c, s.thickness_ratio, s.x1, s.x2, h, s.rho_filler))
+    ns = np.ascontiguousarray(np.broadcast_to(np.asarray(nonstructural_mass, dtype=float),
+                                              t1.shape))
+    out = np.empty((t1.size, len(_BATCH_FIELDS)))
+    _box_sections(t1, t2, t3, ns, s.x1, s.x2, h, material, fixed, filler, out)
+    return dict(zip(_BATCH_FIELDS, out.T, strict=True))
+
+
+_BATCH_FIELDS = ("EA", "EI_flap", "EI_lag", "GJ", "mass", "x_cg", "x_ea", "mass_inertia_flap",
+                 "mass_inertia_lag", "polar_inertia")
+
+
+@njit(cache=True)
+def _box_sections(t1, t2, t3, ns, x1, x2, h, material, fixed, filler, out):
+    """The formulas of :func:`section_properties` for each row of walls, compiled.
+
+    ``material``: E, G, rho_struct, fixed GJ; ``fixed``: EI_flap, shear centre,
+    EA, tension centroid, EI_lag, mass, mass position and polar inertia of the
+    fixed parts; ``filler``: the moments of :func:`_filler_moments`.
+    """
+    E, G, rho, gj_fixed = material[0], material[1], material[2], material[3]
+    ei_f, x_sf, ea_f, x_tf, eil_f, m_f, x_mf, ip_f = (
+        fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5], fixed[6], fixed[7])
+    f0, f1, f2, fz = filler[0], filler[1], filler[2], filler[3]
+    px = np.empty(4)
+    pz = np.empty(4)
+    tw = np.empty(4)
+    box = np.empty(11)
+    for i in range(t1.size):
+        zt = h / 2.0 - t1[i] / 2.0
+        xf = x1 + t2[i] / 2.0
+        xr = x2 - t3[i] / 2.0
+        px[0], px[1], px[2], px[3] = xf, xr, xr, xf
+        pz[0], pz[1], pz[2], pz[3] = -zt, -zt, zt, zt
+        tw[0], tw[1], tw[2], tw[3] = t1[i], t3[i], t1[i], t2[i]
+        cell_kernel(px, pz, tw, 40, box)
+        area, x_c, I_xx, I_zz, J, x_sc = box[0], box[1], box[3], box[4], box[8], box[9]
+        ei_box = E * I_xx
+        x_ea = (ei_box * x_sc + ei_f * x_sf) / (ei_box + ei_f)
+        ea_box = E * area
+        x_tc = (ea_box * x_c + ea_f * x_tf) / (ea_box + ea_f)
+        ei_lag = (E * I_zz + eil_f + ea_box * (x_c - x_tc) ** 2 + ea_f * (x_tf - x_tc) ** 2)
+        box_m = rho * area
+        mass = box_m + f0 + m_f + ns[i]
+        x_cg = (box_m * x_c + f1 + m_f * x_mf + ns[i] * x_ea) / mass
+        i_flap = rho * I_xx + fz
+        i_lag = (rho * (I_zz + area * (x_c - x_ea) ** 2) + (f2 - 2.0 * x_ea * f1 + x_ea**2 * f0)
+                 + ip_f + m_f * (x_mf - x_ea) ** 2)
+        out[i, 0] = ea_box + ea_f
+        out[i, 1] = ei_box + ei_f
+        out[i, 2] = ei_lag
+        out[i, 3] = G * J + gj_fixed
+        out[i, 4] = mass
+        out[i, 5] = x_cg
+        out[i, 6] = x_ea
+        out[i, 7] = i_flap
+        out[i, 8] = i_lag
+        out[i, 9] = i_flap + i_lag

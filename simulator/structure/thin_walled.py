@@ -15,6 +15,7 @@ ch. 18 (torsion of closed sections, Bredt-Batho).
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -123,57 +124,71 @@ def cell_properties(points: np.ndarray, thickness: np.ndarray, n_sub: int = 40) 
     )
 
 
-def cell_properties_batch(points: np.ndarray, thickness: np.ndarray, n_sub: int = 40) -> dict:
-    """:func:`cell_properties` of many cells at once (the same integration).
+CELL_FIELDS: tuple[str, ...] = (
+    "area", "x_c", "z_c", "I_xx", "I_zz", "I_xz", "enclosed_area", "ds_over_t",
+    "torsion_constant", "x_sc", "min_thickness",
+)
 
-    Parameters
-    ----------
-    points : array (N, n, 2)
-        Wall mid-line vertices of each cell, m.
-    thickness : array (N, n)
-        Wall thicknesses, m.
-    n_sub : int
-        Sub-divisions per wall.
 
-    Returns
-    -------
-    dict
-        The fields of :class:`CellProperties`, each an array (N,).
+@njit(cache=True)
+def cell_kernel(px, pz, t, n_sub, out):
+    """:func:`cell_properties` of one cell, compiled: the same sub-division and sums.
+
+    ``px``, ``pz`` (n,) are the vertices, ``t`` (n,) the wall thicknesses;
+    ``out`` (11,) receives the fields in the order of :data:`CELL_FIELDS`.
     """
-    p = np.asarray(points, dtype=float)
-    t = np.asarray(thickness, dtype=float)
-    n_cells = p.shape[0]
-    q = np.roll(p, -1, axis=1)
-    s = (np.arange(n_sub) + 0.5) / n_sub
-    mid = (p[:, :, None, :] + (q - p)[:, :, None, :] * s[None, None, :, None]).reshape(
-        n_cells, -1, 2)
-    seg_len = np.linalg.norm(q - p, axis=2)
-    ds = np.repeat(seg_len / n_sub, n_sub, axis=1)
-    tt = np.repeat(t, n_sub, axis=1)
-    direction = np.repeat((q - p) / seg_len[..., None], n_sub, axis=1)
-
+    n = px.size
+    n_pieces = n * n_sub
+    mx = np.empty(n_pieces)
+    mz = np.empty(n_pieces)
+    ds = np.empty(n_pieces)
+    tt = np.empty(n_pieces)
+    ux = np.empty(n_pieces)
+    uz = np.empty(n_pieces)
+    ds_over_t = 0.0
+    enclosed = 0.0
+    for i in range(n):
+        j = (i + 1) % n
+        dx, dz = px[j] - px[i], pz[j] - pz[i]
+        length = np.sqrt(dx * dx + dz * dz)
+        ds_over_t += length / t[i]
+        enclosed += 0.5 * (px[i] * pz[j] - px[j] * pz[i])
+        for k in range(n_sub):
+            s = (k + 0.5) / n_sub
+            p = i * n_sub + k
+            mx[p] = px[i] + dx * s
+            mz[p] = pz[i] + dz * s
+            ds[p] = length / n_sub
+            tt[p] = t[i]
+            ux[p] = dx / length
+            uz[p] = dz / length
     dA = tt * ds
-    area = dA.sum(axis=1)
-    x_c = (mid[..., 0] * dA).sum(axis=1) / area
-    z_c = (mid[..., 1] * dA).sum(axis=1) / area
-    dx = mid[..., 0] - x_c[:, None]
-    dz = mid[..., 1] - z_c[:, None]
+    area = dA.sum()
+    x_c = (mx * dA).sum() / area
+    z_c = (mz * dA).sum() / area
+    rx = mx - x_c
+    rz = mz - z_c
     own = dA * ds**2 / 12.0
-    I_xx = np.sum(dA * dz**2 + own * direction[..., 1] ** 2, axis=1)
-    I_zz = np.sum(dA * dx**2 + own * direction[..., 0] ** 2, axis=1)
-    I_xz = np.sum(dA * dx * dz + own * direction[..., 0] * direction[..., 1], axis=1)
-    enclosed = 0.5 * np.sum(p[..., 0] * q[..., 1] - q[..., 0] * p[..., 1], axis=1)
-    ds_over_t = np.sum(seg_len / t, axis=1)
-    J = 4.0 * enclosed**2 / ds_over_t
-
+    I_xx = np.sum(dA * rz**2 + own * uz**2)
+    I_zz = np.sum(dA * rx**2 + own * ux**2)
+    I_xz = np.sum(dA * rx * rz + own * ux * uz)
+    # shear centre: unit vertical shear, cut at the first vertex (cell_properties)
     det = I_xx * I_zz - I_xz**2
-    qb_rate = -(I_zz[:, None] * dz - I_xz[:, None] * dx) / det[:, None] * dA
-    qb = np.cumsum(qb_rate, axis=1) - 0.5 * qb_rate
-    q0 = -np.sum(qb * ds / tt, axis=1) / ds_over_t
-    flow = qb + q0[:, None]
-    force = flow[..., None] * ds[..., None] * direction
-    moment = np.sum(mid[..., 0] * force[..., 1] - mid[..., 1] * force[..., 0], axis=1)
-    x_sc = moment / np.sum(force[..., 1], axis=1)
-    return dict(area=area, x_c=x_c, z_c=z_c, I_xx=I_xx, I_zz=I_zz, I_xz=I_xz,
-                enclosed_area=np.abs(enclosed), ds_over_t=ds_over_t, torsion_constant=J,
-                x_sc=x_sc, min_thickness=t.min(axis=1))
+    qb_rate = -(I_zz * rz - I_xz * rx) / det * dA
+    qb = np.cumsum(qb_rate) - 0.5 * qb_rate
+    q0 = -np.sum(qb * ds / tt) / ds_over_t
+    flow = qb + q0
+    fx = flow * ds * ux
+    fz = flow * ds * uz
+    moment = np.sum(mx * fz - mz * fx)
+    out[0] = area
+    out[1] = x_c
+    out[2] = z_c
+    out[3] = I_xx
+    out[4] = I_zz
+    out[5] = I_xz
+    out[6] = abs(enclosed)
+    out[7] = ds_over_t
+    out[8] = 4.0 * enclosed**2 / ds_over_t
+    out[9] = moment / np.sum(fz)
+    out[10] = t.min()
