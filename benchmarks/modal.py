@@ -1,6 +1,6 @@
 """Speed of the modal analysis and of the cheap constraints (``python -m benchmarks.modal``).
 
-Prints JSON with medians, on one core:
+Prints JSON with medians of the CPU time, on one core, and the load average:
 
 1. The reference path per design: spanwise properties, assembly, eigenproblem
    and mode shapes (``blade_modes``) plus ``cheap_constraints``.
@@ -25,11 +25,13 @@ import numpy as np
 
 
 def _median_time(fn, repeats: int) -> float:
+    """Median CPU time of ``fn`` (process time: on a shared machine the wall time
+    also counts the time the process waits for a core)."""
     times = []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = time.process_time()
         fn()
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return statistics.median(times)
 
 
@@ -63,7 +65,7 @@ def main(argv=None) -> int:
         out["reference_ms"] = 1e3 * statistics.median(
             _median_time(lambda d=d: reference(d), 1) for d in designs)
         out["fast_single_ms"] = 1e3 * statistics.median(
-            _median_time(lambda d=d: cheap_constraints_batch(config, [d]), 3) for d in designs)
+            _median_time(lambda d=d: cheap_constraints_batch(config, [d]), 5) for d in designs)
         batch = X[: args.batch]
         out["fast_batch_ms_per_design"] = 1e3 * _median_time(
             lambda: cheap_constraints_batch(config, batch), 3) / len(batch)
@@ -87,6 +89,7 @@ def main(argv=None) -> int:
                 ego.ask(2)
                 out[f"ask_{label}_s"] = time.perf_counter() - t
                 out[f"ask_{label}_models"] = 1 + G.shape[1]
+    out["load_average"] = os.getloadavg()
     print(json.dumps(out, indent=2))
     return 0
 

@@ -41,7 +41,7 @@ from simulator.structure.beam import (
 )
 from simulator.structure.blade import NS_MASS_START, interval_edges, section_template
 from simulator.structure.modes import PAPER_MODE_SET
-from simulator.structure.section import section_properties_batch
+from simulator.structure.section import SectionInputs, section_properties_batch
 
 FAMILIES = ("flap", "lag", "torsion", "axial")
 _IW, _IV, _IP, _IU = range(0, 4), range(4, 8), range(8, 11), range(11, 14)
@@ -101,11 +101,16 @@ class ModalMesh:
         Design segment (1-4), inside the root fitting, outboard of 0.68 R.
     wall_columns : array (3, n_int) of int
         Column of ``X`` holding t1, t2, t3 on each interval.
+    twist_columns, twist_basis : arrays (2,), (3, n_int + 1)
+        Columns of theta_1 and theta_2 in ``X``, and the weights of theta_0,
+        theta_1, theta_2 in the pretwist at the interval ends.
     baseline : dict
         Section values of the baseline blade on each interval (without m_ns),
         arrays (n_int,), the names of :func:`interval_properties`.
     baseline_polar_inertia : float
         I_P0, the rotor polar inertia of the baseline design, kg m^2.
+    section : SectionInputs
+        Geometry, materials and fixed parts of the design section.
     """
 
     edges: np.ndarray
@@ -122,11 +127,17 @@ class ModalMesh:
     in_fitting: np.ndarray
     carries_ns: np.ndarray
     wall_columns: np.ndarray
+    twist_columns: np.ndarray
+    twist_basis: np.ndarray
     baseline: dict
     baseline_polar_inertia: float
+    section: SectionInputs
 
 
 _MESHES: dict[str, ModalMesh] = {}
+_COLUMN = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
+_WALL_COLUMNS = [_COLUMN[w] for w in WALL_NAMES]
+_BASELINE_WALLS = np.array([ALL_VARIABLES[w].baseline for w in WALL_NAMES])
 _BY_IDENTITY: dict[int, tuple[Config, ModalMesh]] = {}
 
 
@@ -222,7 +233,7 @@ def _build_mesh(config: Config) -> ModalMesh:
     family = family[DOF_PER_NODE:].astype(str)
     family_id = np.array([FAMILIES.index(f) for f in family])
     segment = 1 + np.minimum((mid / 0.25).astype(int), 3)
-    col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
+    col = _COLUMN
     base = baseline_stations(config)
     rows = [next(v for lo, hi, v in base["rows"] if lo <= m <= hi) for m in mid]
     baseline = {name: np.array([row[name] for row in rows]) for name in
@@ -237,8 +248,11 @@ def _build_mesh(config: Config) -> ModalMesh:
         blocks=(np.flatnonzero(family != "axial"), np.flatnonzero(family == "axial")),
         segment=segment, in_fitting=mid < fit, carries_ns=mid >= NS_MASS_START,
         wall_columns=np.array([[col[f"{w}_{g}"] for g in segment] for w in ("t1", "t2", "t3")]),
+        twist_columns=np.array([col["theta1_deg"], col["theta2_deg"]]),
+        twist_basis=np.array([np.interp(frac, [0.0, 0.5, 1.0], row) for row in np.eye(3)]),
         baseline=baseline,
         baseline_polar_inertia=config.rotor.n_blades * float(baseline["mass"] @ polar),
+        section=section_template(config),
     )
 
 
@@ -290,11 +304,9 @@ def interval_properties(config: Config, X: np.ndarray) -> dict:
     """
     mesh = modal_mesh(config)
     n, n_int = X.shape[0], mesh.segment.size
-    col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
     t1, t2, t3 = (X[:, c] * 1e-3 for c in mesh.wall_columns)
-    ns = np.where(mesh.carries_ns[None, :], X[:, [col["mns"]]] * M0, 0.0)
-    walls = np.array([ALL_VARIABLES[w].baseline for w in WALL_NAMES])
-    is_base = np.all(X[:, [col[w] for w in WALL_NAMES]] == walls[None, :], axis=1)
+    ns = np.where(mesh.carries_ns[None, :], X[:, [_COLUMN["mns"]]] * M0, 0.0)
+    is_base = np.all(X[:, _WALL_COLUMNS] == _BASELINE_WALLS, axis=1)
 
     box = ~is_base
     if box.all():
@@ -312,8 +324,8 @@ def _box_intervals(config: Config, t1, t2, t3, ns) -> dict:
     """:func:`interval_properties` of box designs: walls and m_ns (n, n_int), m, kg/m."""
     mesh = modal_mesh(config)
     try:
-        p = section_properties_batch(section_template(config), t1.ravel(), t2.ravel(),
-                                     t3.ravel(), ns.ravel())
+        p = section_properties_batch(mesh.section, t1.ravel(), t2.ravel(), t3.ravel(),
+                                     ns.ravel())
     except InputError as err:
         raise InputError(f"{err.field}_*", err.message) from None
     k = np.where(mesh.in_fitting, config.blade.root_fitting_stiffness, 1.0)
@@ -359,50 +371,53 @@ class ModalFrequencies:
         return out
 
 
-def _coefficients(config: Config, X: np.ndarray, props: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Coefficients of the stiffness and mass terms at the quadrature points, stacked
-    term after term in the order of ``_TERMS``: arrays (n, n_K n_q) and (n, n_M n_q)."""
-    mesh = modal_mesh(config)
-    q, x = mesh.interval, mesh.x
-    O2 = config.rotor.omega**2
-    T = O2 * (props["mass"] @ mesh.tension.T)
-    # pretwist: linear between the interval ends (as the reference interpolation)
-    col = {name: i for i, name in enumerate(STRUCTURAL_NAMES)}
-    theta_nodes = np.stack([np.full(X.shape[0], config.blade.twist_root_deg),
-                            X[:, col["theta1_deg"]], X[:, col["theta2_deg"]]], axis=1)
-    frac = mesh.edges / config.rotor.radius
-    basis = np.array([np.interp(frac, [0.0, 0.5, 1.0], row) for row in np.eye(3)])
-    theta_edges = np.radians(theta_nodes @ basis)
-    a, b = mesh.edges[q], mesh.edges[q + 1]
-    ta, tb = theta_edges[:, q], theta_edges[:, q + 1]
-    theta = ta + (x - a) / (b - a) * (tb - ta)
-    c, s = np.cos(theta), np.sin(theta)
-    m, eg = props["mass"][:, q], props["cg_offset"][:, q]
-    EIf, EIl = props["EI_flap"][:, q], props["EI_lag"][:, q]
-    coef = {
-        "kvv_bend": EIl * c**2 + EIf * s**2,
-        "kww_bend": EIf * c**2 + EIl * s**2,
-        "kvw_bend": (EIl - EIf) * s * c,
-        "kpp_gj": props["GJ"][:, q],
-        "kuu_ea": props["EA"][:, q],
-        "kww_t": T,
-        "kvv_t": T,
-        "kvv_soft": -m * O2,
-        "kuu_soft": -m * O2,
-        "kpp_prop": O2 * props["dI"][:, q] * np.cos(2 * theta),
-        "kwp": m * O2 * x * eg * c,
-        "kvp_1": -m * O2 * x * eg * s,
-        "kvp_2": m * O2 * eg * s,
-        "mww": m,
-        "mvv": m,
-        "muu": m,
-        "mpp": props["polar_inertia"][:, q],
-        "mwp": m * eg * c,
-        "mvp": -m * eg * s,
-    }
-    ck = np.concatenate([coef[t[0]] for t in _TERMS if t[1] == "K"], axis=1)
-    cm = np.concatenate([coef[t[0]] for t in _TERMS if t[1] == "M"], axis=1)
-    return ck, cm
+# the interval properties handed to the compiled kernels, in this order
+_PROPERTIES = ("mass", "EI_flap", "EI_lag", "GJ", "EA", "polar_inertia", "dI", "cg_offset")
+
+
+@njit(cache=True)
+def _coefficients(P, theta_edges, x, interval, edges, tension, O2, ck, cm):
+    """Coefficients of the stiffness and mass terms at the quadrature points.
+
+    ``P`` (n, 8, n_int) holds the interval values of :data:`_PROPERTIES`,
+    ``theta_edges`` (n, n_int + 1) the pretwist at the interval ends (linear
+    in between, as the reference interpolation). ``ck`` (n, 13 n_q) and
+    ``cm`` (n, 6 n_q) receive the coefficients, term after term in the order
+    of the stiffness and mass terms of ``_TERMS``.
+    """
+    n_q = x.size
+    for d in range(P.shape[0]):
+        for q in range(n_q):
+            i = interval[q]
+            T = 0.0
+            for k in range(P.shape[2]):
+                T += P[d, 0, k] * tension[q, k]
+            T *= O2
+            ta, tb = theta_edges[d, i], theta_edges[d, i + 1]
+            th = ta + (x[q] - edges[i]) / (edges[i + 1] - edges[i]) * (tb - ta)
+            c, s = np.cos(th), np.sin(th)
+            m, EIf, EIl, GJ, EA, Ith, dI, eg = (P[d, 0, i], P[d, 1, i], P[d, 2, i], P[d, 3, i],
+                                                P[d, 4, i], P[d, 5, i], P[d, 6, i], P[d, 7, i])
+            stiffness = (
+                EIl * c**2 + EIf * s**2,  # kvv_bend
+                EIf * c**2 + EIl * s**2,  # kww_bend
+                (EIl - EIf) * s * c,  # kvw_bend
+                GJ,  # kpp_gj
+                EA,  # kuu_ea
+                T,  # kww_t
+                T,  # kvv_t
+                -m * O2,  # kvv_soft
+                -m * O2,  # kuu_soft
+                O2 * dI * np.cos(2.0 * th),  # kpp_prop
+                m * O2 * x[q] * eg * c,  # kwp
+                -m * O2 * x[q] * eg * s,  # kvp_1
+                m * O2 * eg * s,  # kvp_2
+            )
+            for t in range(13):
+                ck[d, t * n_q + q] = stiffness[t]
+            mass = (m, m, m, Ith, m * eg * c, -m * eg * s)  # mww mvv muu mpp mwp mvp
+            for t in range(6):
+                cm[d, t * n_q + q] = mass[t]
 
 
 @njit(cache=True)
@@ -469,6 +484,37 @@ def _modes_kernel(ck, cm, k_map, m_map, n_free, dofs, axial_dofs, family_id, n_f
     return lam, fam
 
 
+@njit(cache=True)
+def _retain(lam, fam, limit, n_modes):
+    """The retained modes of each design, ascending: the lowest ``limit[f]`` of each
+    family ``f`` (the paper's set), or the lowest ``n_modes`` when ``limit`` is empty.
+
+    Returns the eigenvalues, families and 1-based indices within the family,
+    arrays (n, n_keep).
+    """
+    n, n_all = lam.shape
+    by_family = limit.size > 0
+    n_keep = limit.sum() if by_family else min(n_modes, n_all)
+    out_lam = np.empty((n, n_keep))
+    out_fam = np.empty((n, n_keep), dtype=np.int64)
+    out_index = np.empty((n, n_keep), dtype=np.int64)
+    for d in range(n):
+        order = np.argsort(lam[d], kind="mergesort")
+        count = np.zeros(len(FAMILIES), dtype=np.int64)
+        kept = 0
+        for j in order:
+            f = fam[d, j]
+            count[f] += 1
+            if not by_family or count[f] <= limit[f]:
+                out_lam[d, kept] = lam[d, j]
+                out_fam[d, kept] = f
+                out_index[d, kept] = count[f]
+                kept += 1
+                if kept == n_keep:
+                    break
+    return out_lam, out_fam, out_index
+
+
 def modal_frequencies(config: Config, designs) -> ModalFrequencies:
     """Retained rotating frequencies of ``designs`` (see :func:`design_matrix`).
 
@@ -483,30 +529,24 @@ def modal_frequencies(config: Config, designs) -> ModalFrequencies:
     X = design_matrix(designs)
     mesh = modal_mesh(config)
     props = interval_properties(config, X)
-    ck, cm = _coefficients(config, X, props)
+    P = np.stack([props[k] for k in _PROPERTIES], axis=1)
+    theta_edges = np.radians(
+        config.blade.twist_root_deg * mesh.twist_basis[0]
+        + X[:, mesh.twist_columns] @ mesh.twist_basis[1:])
+    n_q = mesh.x.size
+    ck, cm = np.empty((X.shape[0], 13 * n_q)), np.empty((X.shape[0], 6 * n_q))
+    _coefficients(P, theta_edges, mesh.x, mesh.interval, mesh.edges, mesh.tension,
+                  config.rotor.omega**2, ck, cm)
     # the axial dofs couple to nothing else in this beam: two smaller problems
     lam, fam_id = _modes_kernel(ck, cm, mesh.stiffness_map, mesh.mass_map, mesh.family.size,
                                 mesh.blocks[0], mesh.blocks[1], mesh.family_id, len(FAMILIES))
-    order = np.argsort(lam, axis=1, kind="stable")
-    omega = np.sqrt(np.clip(np.take_along_axis(lam, order, axis=1), 0.0, None))
-    fam_id = np.take_along_axis(fam_id, order, axis=1)
     n_modes = config.models.modes
-    # index of each mode within its family, 1-based, and the retained modes
-    rank = np.zeros(fam_id.shape, dtype=int)
-    for f in range(len(FAMILIES)):
-        hit = fam_id == f
-        rank = np.where(hit, np.cumsum(hit, axis=1), rank)
-    if n_modes == sum(n for _, n in PAPER_MODE_SET):
-        limit = np.array([dict(PAPER_MODE_SET)[f] for f in FAMILIES])
-        keep = rank <= limit[fam_id]
-    else:
-        keep = np.zeros(fam_id.shape, dtype=bool)
-        keep[:, :n_modes] = True
-    n = X.shape[0]
-    per_rev = omega[keep].reshape(n, -1) / config.rotor.omega
-    kinds = np.array(FAMILIES)[fam_id[keep]].reshape(n, -1)
-    index = rank[keep].reshape(n, -1)
-    return ModalFrequencies(per_rev=per_rev, kind=kinds, index=index, mass=props["mass"])
+    paper = n_modes == sum(n for _, n in PAPER_MODE_SET)
+    limit = np.array([dict(PAPER_MODE_SET)[f] for f in FAMILIES] if paper else [], dtype=np.int64)
+    lam, fam_id, index = _retain(lam, fam_id, limit, n_modes)
+    per_rev = np.sqrt(np.clip(lam, 0.0, None)) / config.rotor.omega
+    return ModalFrequencies(per_rev=per_rev, kind=np.array(FAMILIES)[fam_id], index=index,
+                            mass=props["mass"])
 
 
 def rotor_polar_inertia_batch(config: Config, mass: np.ndarray) -> np.ndarray:

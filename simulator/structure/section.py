@@ -266,29 +266,34 @@ def section_properties_batch(template: SectionInputs, t1: np.ndarray, t2: np.nda
     InputError
         When some walls do not fit in the section (as :func:`section_properties`).
     """
-    s = template
     t1, t2, t3 = (np.ascontiguousarray(t, dtype=float) for t in (t1, t2, t3))
-    c = s.chord
-    h1 = 2.0 * c * float(naca_half_thickness(s.x1 / c, s.thickness_ratio))
-    h2 = 2.0 * c * float(naca_half_thickness(s.x2 / c, s.thickness_ratio))
-    h = s.spar_height if s.spar_height > 0 else min(h1, h2)
-    width = s.x2 - s.x1
+    h, width, material, fixed, filler = _batch_constants(template)
     if np.any(2.0 * t1 >= h):
         raise InputError(
             "t1", f"walls of {t1.max() * 1e3:.2f} mm do not fit a {h * 1e3:.1f} mm deep spar"
         )
     if np.any(t2 + t3 >= width):
         raise InputError("t2", f"front and rear walls wider than the {width * 1e3:.1f} mm spar")
-    E = s.youngs_modulus
-    fixed = np.array([s.fixed_EI_flap, s.fixed_shear_centre_x, s.fixed_EA, s.fixed_tension_x,
-                      s.fixed_EI_lag, s.fixed_mass, s.fixed_mass_x, s.fixed_polar_inertia])
-    material = np.array([E, E / (2.0 * (1.0 + s.poisson)), s.rho_struct, s.fixed_GJ])
-    filler = np.array(_filler_moments(c, s.thickness_ratio, s.x1, s.x2, h, s.rho_filler))
     ns = np.ascontiguousarray(np.broadcast_to(np.asarray(nonstructural_mass, dtype=float),
                                               t1.shape))
     out = np.empty((t1.size, len(_BATCH_FIELDS)))
-    _box_sections(t1, t2, t3, ns, s.x1, s.x2, h, material, fixed, filler, out)
+    _box_sections(t1, t2, t3, ns, template.x1, template.x2, h, material, fixed, filler, out)
     return dict(zip(_BATCH_FIELDS, out.T, strict=True))
+
+
+@lru_cache(maxsize=64)
+def _batch_constants(s: SectionInputs) -> tuple:
+    """Spar depth and width, and the constants of :func:`_box_sections`, of a template."""
+    c = s.chord
+    h1 = 2.0 * c * float(naca_half_thickness(s.x1 / c, s.thickness_ratio))
+    h2 = 2.0 * c * float(naca_half_thickness(s.x2 / c, s.thickness_ratio))
+    h = s.spar_height if s.spar_height > 0 else min(h1, h2)
+    E = s.youngs_modulus
+    material = np.array([E, E / (2.0 * (1.0 + s.poisson)), s.rho_struct, s.fixed_GJ])
+    fixed = np.array([s.fixed_EI_flap, s.fixed_shear_centre_x, s.fixed_EA, s.fixed_tension_x,
+                      s.fixed_EI_lag, s.fixed_mass, s.fixed_mass_x, s.fixed_polar_inertia])
+    filler = np.array(_filler_moments(c, s.thickness_ratio, s.x1, s.x2, h, s.rho_filler))
+    return h, s.x2 - s.x1, material, fixed, filler
 
 
 _BATCH_FIELDS = ("EA", "EI_flap", "EI_lag", "GJ", "mass", "x_cg", "x_ea", "mass_inertia_flap",
