@@ -7,19 +7,24 @@ the mode selection of :mod:`~simulator.structure.modes`), arranged for speed:
 * every design of a configuration shares one finite-element mesh (nodes at
   the edges of the constant-section intervals, :func:`~simulator.structure.
   blade.interval_edges`), so the quadrature points, the shape functions and
-  their weighted products are computed once per configuration and cached;
+  their weighted products are computed once per configuration and cached,
+  with the baseline blade's sections and I_P0;
 * the properties are constant on each interval, so each term of the mass and
   stiffness matrices is a sparse linear map from the values at the quadrature
-  points to the matrix entries, applied to all designs in one product; the
-  centrifugal tension and the rotor polar inertia are linear in the interval
-  masses, with the reference path's own quadrature;
-* the sections of all designs and intervals are one vectorized thin-walled
-  computation (:func:`~simulator.structure.section.section_properties_batch`).
+  points to the matrix entries (kept in coordinate form); the centrifugal
+  tension and the rotor polar inertia are linear in the interval masses,
+  with the reference path's own quadrature;
+* the thin-walled sections (:func:`~simulator.structure.section.
+  section_properties_batch`), the coefficients at the quadrature points, the
+  assembly, the two eigenproblems (flap-lag-torsion and axial, each by the
+  Cholesky reduction and Rayleigh quotients of :func:`~simulator.structure.
+  beam.generalized_eigh`), the family of each mode and the retained set are
+  compiled (numba) loops over the designs, so that one design costs little
+  more than its two LAPACK eigenproblems.
 
 Only the frequencies and the mode identities are produced (no mode shapes).
 The results agree with the reference path to rounding
-(``tests/simulator/test_fast_modal.py``).
-"""
+(``tests/simulator/test_fast_modal.py``)."""
 
 from dataclasses import dataclass
 
