@@ -4,8 +4,10 @@ The fast path (:mod:`simulator.structure.fast_modal`) is the same model as
 :func:`simulator.structure.modes.blade_modes` arranged for many designs: its
 frequencies must equal the reference ones to rounding (1e-9 relative; the
 eigenproblems are solved by different LAPACK drivers) and identify the same
-modes.
+modes; its compiled thin-walled sections must equal the reference section.
 """
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -20,8 +22,10 @@ from simulator.constraints import (
 )
 from simulator.design import STRUCTURAL_VARIABLES, baseline_design, validate_design
 from simulator.errors import InputError
+from simulator.structure.blade import section_template
 from simulator.structure.fast_modal import modal_frequencies
 from simulator.structure.modes import blade_modes
+from simulator.structure.section import section_properties, section_properties_batch
 
 DESIGNS = st.fixed_dictionaries({
     v.name: st.floats(v.lower, v.upper, allow_nan=False) for v in STRUCTURAL_VARIABLES
@@ -52,6 +56,17 @@ def test_in_bound_designs_have_finite_positive_ordered_frequencies_equal_to_refe
     ref = cheap_constraints(modal, config, design)
     # the resonance margin divides a frequency error by 0.05 /rev
     np.testing.assert_allclose(g, [ref[n] for n in CHEAP_CONSTRAINT_NAMES], rtol=0, atol=1e-7)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(1.0, 8.0), st.floats(1.0, 12.0), st.floats(1.0, 12.0), st.floats(0.0, 1.4))
+def test_compiled_box_sections_equal_the_reference_section(t1, t2, t3, ns):
+    template = section_template(Config())
+    batch = section_properties_batch(template, [t1 * 1e-3], [t2 * 1e-3], [t3 * 1e-3], [ns])
+    ref = section_properties(replace(template, t1=t1 * 1e-3, t2=t2 * 1e-3, t3=t3 * 1e-3,
+                                     nonstructural_mass=ns))
+    for name, value in batch.items():
+        assert value[0] == pytest.approx(getattr(ref, name), rel=1e-12, abs=1e-15), name
 
 
 def test_batch_of_designs_with_the_baseline_equals_reference_row_by_row():
