@@ -23,6 +23,11 @@ factor) and the mesh, so every blend is a blade of the same intervals. The
 blended blade enters the evaluation in place of the blade of the design
 vector (the baseline's m_ns and pretwist): the property builder is replaced
 in the modules that call it, for the blended design only.
+
+``--calibration`` evaluates instead the calibration changes of
+docs/structure.md: the baseline's section with its elastic axis, torsion
+stiffness and inertia, or centre of mass changed, and the design section
+with the fixed parts' shear centre moved.
 """
 
 import argparse
@@ -31,6 +36,7 @@ import json
 import os
 import time
 from contextlib import contextmanager
+from dataclasses import replace
 
 import numpy as np
 
@@ -122,6 +128,77 @@ def _row(label: str, s: float, evaluated) -> dict:
     }
 
 
+def baseline_variant(config, **changes):
+    """BladeProperties of the baseline blade with fields of its section changed
+    (:class:`~simulator.structure.baseline.BaselineSection`)."""
+    from simulator.design import baseline_design
+    from simulator.structure.baseline import BO105, baseline_stations
+    from simulator.structure.blade import _spanwise, interval_edges
+
+    base = baseline_stations(config, replace(BO105, **changes))
+    edges = interval_edges(config)
+    rows = [(a, b, next(v for lo, hi, v in base["rows"] if lo <= 0.5 * (a + b) <= hi))
+            for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    return _spanwise(config, baseline_design(), edges, rows)
+
+
+def calibration_variants() -> list[dict]:
+    """The calibration changes of docs/structure.md: the baseline's section changed
+    (with every inflow the baseline trims with), and the fixed parts' shear centre
+    of the design section moved (the extreme designs and a 200-design scan)."""
+    from simulator.config import config_from_dict
+    from simulator.constraints import cheap_constraints_batch
+    from simulator.design import baseline_design, validate_design
+    from simulator.evaluate import evaluate_detailed
+    from simulator.structure.baseline import BO105
+    from simulator.structure.fast_modal import modal_frequencies
+    from simulator.structure.scan import latin_hypercube_designs
+
+    out = []
+    design = {**baseline_design(), "mns": MARK}
+    chord = config_from_dict({}).rotor.chord
+    sections = {
+        "baseline": {},
+        "elastic axis 4.2 mm ahead of the quarter chord": {
+            "elastic_axis_x": 0.25 - 0.004156 / chord},
+        "GJ and polar inertia x 1.74": {"GJ": 1.74 * BO105.GJ,
+                                        "polar_inertia": 1.74 * BO105.polar_inertia},
+        "GJ and polar inertia x 0.6": {"GJ": 0.6 * BO105.GJ,
+                                       "polar_inertia": 0.6 * BO105.polar_inertia},
+        "centre of mass 0.6 mm ahead": {"cg_ahead": 0.0006},
+        "centre of mass 2.0 mm ahead": {"cg_ahead": 0.0020},
+    }
+    for inflow in ("peters-he", "uniform", "pitt-peters"):
+        config = config_from_dict({"models": {"inflow": inflow}})
+        for label, changes in sections.items():
+            if inflow != "peters-he" and label not in ("baseline", "elastic axis 4.2 mm ahead "
+                                                       "of the quarter chord"):
+                continue
+            with blade_of_mark(baseline_variant(config, **changes)):
+                out.append({"inflow": inflow, **_row(f"baseline section: {label}", 1.0,
+                                                     evaluate_detailed(design, config))})
+    walls = {"1/1/1": (1, 1, 1, 0.0), "1/1/1, m_ns 0.25": (1, 1, 1, 0.25),
+             "1/1/12": (1, 1, 12, 0.0), "8/12/12, m_ns 0.25": (8, 12, 12, 0.25),
+             "2/12/12": (2, 12, 12, 0.0)}
+    X = latin_hypercube_designs(200, seed=0)
+    for x_sc in (0.030, 0.040, 0.050):
+        config = config_from_dict({"blade": {"fixed_shear_centre_x": x_sc}})
+        f = modal_frequencies(config, X)
+        scan = {k: [float(np.nanmin(f.frequency(k))), float(np.nanmax(f.frequency(k)))]
+                for k in ("lag", "flap", "torsion")}
+        feasible = float(np.mean(np.all(cheap_constraints_batch(config, X) <= 0, axis=1)))
+        out.append({"fixed_shear_centre_x": x_sc, "scan": scan, "cheap_feasible": feasible})
+        cases = {"4.000001 mm": {"t1_1": 4.0 + 1e-6}}
+        for name, (t1, t2, t3, mns) in walls.items():
+            cases[name] = {**{f"t{w}_{g}": t for w, t in ((1, t1), (2, t2), (3, t3))
+                              for g in range(1, 5)}, "mns": mns}
+        for name, d in cases.items():
+            out.append({"fixed_shear_centre_x": x_sc,
+                        **_row(name, 1.0, evaluate_detailed(validate_design(d), config))})
+        print(json.dumps(out[-1]["J_V"]), flush=True)
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fractions", type=float, nargs="+", default=[0.25, 0.5, 0.75, 1.0],
@@ -129,8 +206,16 @@ def main(argv=None) -> int:
     parser.add_argument("--all-fractions", type=float, nargs="+",
                         default=[0.25, 0.5, 0.75, 1.0], help="blend fractions of all together")
     parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
+    parser.add_argument("--calibration", action="store_true",
+                        help="evaluate the calibration changes instead of the blends")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if args.calibration:
+        t0 = time.process_time()
+        rows = calibration_variants()
+        print(json.dumps({"rows": rows, "cpu_s": time.process_time() - t0,
+                          "load_average": os.getloadavg()}, indent=1))
+        return 0
     from simulator.config import Config
     from simulator.design import baseline_design
     from simulator.evaluate import evaluate_detailed
