@@ -495,7 +495,8 @@ def _retain(lam, fam, limit, n_modes):
     family ``f`` (the paper's set), or the lowest ``n_modes`` when ``limit`` is empty.
 
     Returns the eigenvalues, families and 1-based indices within the family,
-    arrays (n, n_keep).
+    arrays (n, n_keep), and the number of modes found for each design (n,)
+    (less than n_keep when a family has fewer modes than its limit).
     """
     n, n_all = lam.shape
     by_family = limit.size > 0
@@ -503,6 +504,7 @@ def _retain(lam, fam, limit, n_modes):
     out_lam = np.empty((n, n_keep))
     out_fam = np.empty((n, n_keep), dtype=np.int64)
     out_index = np.empty((n, n_keep), dtype=np.int64)
+    found = np.zeros(n, dtype=np.int64)
     for d in range(n):
         order = np.argsort(lam[d], kind="mergesort")
         count = np.zeros(len(FAMILIES), dtype=np.int64)
@@ -517,7 +519,8 @@ def _retain(lam, fam, limit, n_modes):
                 kept += 1
                 if kept == n_keep:
                     break
-    return out_lam, out_fam, out_index
+        found[d] = kept
+    return out_lam, out_fam, out_index, found
 
 
 def modal_frequencies(config: Config, designs) -> ModalFrequencies:
@@ -548,7 +551,9 @@ def modal_frequencies(config: Config, designs) -> ModalFrequencies:
     n_modes = config.models.modes
     paper = n_modes == sum(n for _, n in PAPER_MODE_SET)
     limit = np.array([dict(PAPER_MODE_SET)[f] for f in FAMILIES] if paper else [], dtype=np.int64)
-    lam, fam_id, index = _retain(lam, fam_id, limit, n_modes)
+    lam, fam_id, index, found = _retain(lam, fam_id, limit, n_modes)
+    if np.any(found < lam.shape[1]):
+        raise InputError("numerics.elements", "too few beam elements for the retained modes")
     per_rev = np.sqrt(np.clip(lam, 0.0, None)) / config.rotor.omega
     return ModalFrequencies(per_rev=per_rev, kind=np.array(FAMILIES)[fam_id], index=index,
                             mass=props["mass"])
