@@ -118,8 +118,10 @@ def validation() -> dict:
     """The uniform-loading reference cases of the wake (module docstring)."""
     from simulator.config import Config
     from simulator.inflow import momentum_inflow
+    from simulator.inflow.free_wake.geometry import Loading
     from simulator.inflow.free_wake.rotor_wake import wake_grid
     from simulator.inflow.free_wake.validation import (
+        disk_inflow,
         first_harmonic,
         gauss_stations,
         landgrebe_tip_vortex,
@@ -142,6 +144,12 @@ def validation() -> dict:
         lam_i, lam = momentum_inflow(CT, mu_x, lam_free)
         case.update(mean_inflow=fit["mean"], glauert=lam_i, mean_over_glauert=fit["mean"] / lam_i,
                     k_x=fit["k_x"], k_y=fit["k_y"])
+        if mu > 0.0:
+            shape = (grid.n_psi, r.size)
+            load = Loading(np.full(shape, wake["gamma"]), np.zeros(shape), mu_x, lam_free)
+            disk = disk_inflow(grid, load, np.full(shape, lam_i), wake["tip"])
+            case["disk"] = {"mean": disk["mean"], "mean_over_glauert": disk["mean"] / lam_i,
+                            "k_x": disk["k_x"], "k_y": disk["k_y"]}
         if mu > 0.0:
             chi = math.atan2(mu_x, lam)
             case.update(tan_half_chi=math.tan(0.5 * chi),

@@ -6,12 +6,15 @@ potential limit, Squire's core growth. A hover wake of uniform disk
 loading (constant circulation): it converges, and its induced power is at
 or above momentum theory, kappa = C_Pi / (C_T^1.5 / sqrt 2) in 1.05-1.3
 (Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed. 2006, sec.
-2.6). Forward flight at mu = 0.35 with uniform loading: the fore-aft
-gradient k_x between the vortex-cylinder value tan(chi/2) (Coleman,
-Feingold & Stempin 1945) and Pitt & Peters' (15 pi / 32) tan(chi/2). The
-comparisons with Landgrebe's tip-vortex geometry and with Glauert's mean
-inflow, which the wake does not meet within the tolerances asked, are
-measured in docs/inflow.md. The
+2.6). Forward flight at mu = 0.35 with uniform loading: the skewed wake at
+the disk centre against the vortex cylinder (Coleman, Feingold & Stempin,
+NACA ARR L5E10, 1945; Castles & De Leeuw, NACA Report 1184, 1954: C_T /
+(2 V), Glauert's value, and the slope tan(chi/2) along the longitudinal
+diameter), rigid and relaxed; the wake's time-averaged inflow over the disk
+within 10 % of Glauert's, and the blade's own trailed vorticity as what
+raises the inflow at its own stations (a share falling as 1/N_b). The
+comparison with Landgrebe's tip-vortex geometry, which the wake does not
+meet within the tolerance asked, is measured in docs/inflow.md. The
 trimmed baseline with the free wake is the slow test.
 """
 
@@ -23,9 +26,14 @@ import pytest
 from simulator.config import config_from_dict
 from simulator.errors import InputError
 from simulator.inflow import momentum_inflow
-from simulator.inflow.free_wake.biot_savart import core_radius, induced_velocity
-from simulator.inflow.free_wake.geometry import WakeGrid
-from simulator.inflow.free_wake.validation import first_harmonic, gauss_stations, uniform_wake
+from simulator.inflow.free_wake.biot_savart import core_radius, induced_velocity, wake_velocity
+from simulator.inflow.free_wake.geometry import Loading, WakeGrid, vortex_system
+from simulator.inflow.free_wake.validation import (
+    disk_inflow,
+    first_harmonic,
+    gauss_stations,
+    uniform_wake,
+)
 
 CHORD = 0.05498  # c / R of the paper's rotor
 N_B = 4
@@ -99,15 +107,62 @@ def test_hover_wake_converges_and_its_induced_power_is_above_momentum_theory():
     assert 1.05 <= wake["kappa"] <= 1.3
 
 
-def test_forward_flight_fore_aft_gradient_between_the_cylinder_and_pitt_peters():
-    # uniform loading at mu = 0.35, shaft 6 deg forward; k_x over the disk (weights r dr)
-    CT, mu, alpha = 0.005, 0.35, math.radians(6.0)
-    mu_x, lam_free = mu * math.cos(alpha), mu * math.sin(alpha)
-    grid = _grid(36, 2, 0)
-    wake = uniform_wake(grid, CT, mu_x, lam_free, 12)
-    fit = first_harmonic(grid, wake["inflow"])
-    chi = math.atan2(mu_x, momentum_inflow(CT, mu_x, lam_free)[1])
-    assert math.tan(0.5 * chi) <= fit["k_x"] <= 15.0 * math.pi / 32.0 * math.tan(0.5 * chi)
+MU, ALPHA_S, CT_FF = 0.35, math.radians(6.0), 0.005
+
+
+def _forward_case(cut, n_blades=N_B, turns=2.0, sweeps=0):
+    """Uniform loading at mu = 0.35, shaft 6 deg forward: grid, loading, wake, Glauert, chi."""
+    mu_x, lam_free = MU * math.cos(ALPHA_S), MU * math.sin(ALPHA_S)
+    r, edges = gauss_stations(12, cut)
+    grid = WakeGrid(n_blades, 36, 3, round(turns * 36), 0, r, edges, 0.1 * CHORD, 0.5 * CHORD,
+                    1.46e-5 / (44.5 * 4.91**2), 1e-4)
+    wake = uniform_wake(grid, CT_FF, mu_x, lam_free, sweeps)
+    lam_i, lam = momentum_inflow(CT_FF, mu_x, lam_free)
+    shape = (grid.n_psi, r.size)
+    load = Loading(np.full(shape, wake["gamma"]), np.zeros(shape), mu_x, lam_free)
+    return grid, load, np.full(shape, lam_i), wake, lam_i, math.atan2(mu_x, lam)
+
+
+def _on_the_diameter(grid, load, table, tip, x):
+    """Time-averaged lambda_i at the points (x, 0, 0) of the longitudinal diameter."""
+    a, b, g, rc = vortex_system(grid, load, table, tip)
+    pts = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1)
+    lam, out = np.zeros(x.size), np.zeros((x.size, 3))
+    passage = grid.n_psi // grid.n_blades
+    for t in range(passage):
+        wake_velocity(pts, np.full(x.size, t, dtype=np.int64), a, b, g, rc, grid.offsets, out)
+        lam -= out[:, 2]
+    return lam / passage
+
+
+@pytest.mark.parametrize("sweeps", [0, 12])
+def test_skewed_wake_at_the_disk_centre_is_the_vortex_cylinder(sweeps):
+    # Coleman, Feingold & Stempin (1945); Castles & De Leeuw (1954): a uniformly loaded disk's
+    # skewed cylinder induces C_T / (2 V) at the centre (Glauert's value), slope tan(chi/2)
+    # along the longitudinal diameter. Rigid (sweeps 0) and relaxed wakes, no root cut-out; 2
+    # turns (the wake 4.4 R downstream) and 10 deg steps: 2 % on the centre value, 3 % on
+    # the slope (a 36-blade rigid wake of 8 turns gives 1.001 and 0.898 / 0.882).
+    grid, load, table, wake, lam_i, chi = _forward_case(0.0, sweeps=sweeps)
+    x = np.linspace(-0.3, 0.3, 13)
+    lam = _on_the_diameter(grid, load, table, wake["tip"], x)
+    assert lam[6] == pytest.approx(lam_i, rel=0.02)
+    slope = np.polyfit(x, lam, 1)[0] / lam[6]
+    assert slope == pytest.approx(math.tan(0.5 * chi), rel=0.03)
+
+
+def test_forward_flight_disk_inflow_is_glauert_and_the_blades_own_wake_adds_to_it():
+    # relaxed wake, root cut-out 0.2: the time-averaged inflow over the disk (the actuator
+    # disk's quantity) within 10 % of Glauert; a blade's own stations see more (the
+    # lifting line's own trailers), a share that falls as 1/N_b at the same thrust.
+    grid, load, table, wake, lam_i, _ = _forward_case(0.2, sweeps=12)
+    disk = disk_inflow(grid, load, table, wake["tip"])
+    assert disk["mean"] == pytest.approx(lam_i, rel=0.10)
+    blades_4 = first_harmonic(grid, wake["inflow"])["mean"]
+    grid12, load12, table12, wake12, _, _ = _forward_case(0.2, n_blades=12)
+    blades_12 = first_harmonic(grid12, wake12["inflow"])["mean"]
+    disk12 = disk_inflow(grid12, load12, table12, wake12["tip"])["mean"]
+    assert blades_4 > 1.15 * disk["mean"]
+    assert (blades_4 - disk["mean"]) > 3.0 * (blades_12 - disk12) > 0.0
 
 
 def test_free_wake_configuration_is_validated():

@@ -21,12 +21,14 @@ import math
 import numpy as np
 
 from simulator.inflow.disk import momentum_inflow
+from simulator.inflow.free_wake.biot_savart import wake_velocity
 from simulator.inflow.free_wake.geometry import (
     Loading,
     WakeGrid,
     blade_inflow,
     relax,
     rigid_tip_vortex,
+    vortex_system,
 )
 
 
@@ -87,6 +89,55 @@ def first_harmonic(grid: WakeGrid, inflow: np.ndarray, r_min: float = 0.0) -> di
     _, cx, cy = np.linalg.lstsq(basis * sw[:, None], lam.ravel() * sw, rcond=None)[0]
     mean = float(np.sum(lam * w[None, :]) / (lam.shape[0] * w.sum()))
     return {"mean": mean, "k_x": float(cx / mean), "k_y": float(cy / mean)}
+
+
+def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarray,
+                n_r: int = 25, n_psi: int = 72) -> dict:
+    """The wake's time-averaged induced inflow over the disk, at points fixed in the hub frame.
+
+    Momentum theory (Glauert) and the vortex cylinder (Coleman, Feingold &
+    Stempin, NACA ARR L5E10, 1945; Castles & De Leeuw, NACA Report 1184,
+    1954) give the inflow of an actuator disk: the induced velocity of the
+    wake at fixed points of the disk, averaged over the blade passages (an
+    infinite number of blades). A blade's own stations see more: its own
+    bound vortex's trailers start on it (the lifting line's tip and root
+    loss), a share that falls as 1/N_b at a given thrust and, for a
+    circulation that ends abruptly, depends on the core of the trailers.
+    This is the comparable quantity: the velocity of every blade's vortex
+    system at the points (r_i, psi_m) of the cone of the blade's mean
+    height, r_i uniform over the blade's span (the root cut-out to the
+    tip, cell centres), averaged over the wake time steps of one blade
+    passage (the wake is periodic with it).
+
+    Returns
+    -------
+    dict
+        ``r``, ``psi`` (rad), ``inflow`` (n_psi, n_r) and the area mean and
+        gradients of :func:`first_harmonic`'s form (weights r dr):
+        ``mean``, ``k_x``, ``k_y``.
+    """
+    cut = float(grid.edges[0])
+    r = cut + (np.arange(n_r) + 0.5) * (1.0 - cut) / n_r
+    psi = np.arange(n_psi) * 2.0 * math.pi / n_psi
+    z = np.interp(r, grid.r, load.z.mean(axis=0))
+    pts = np.stack([r[None, :] * np.cos(psi)[:, None], r[None, :] * np.sin(psi)[:, None],
+                    np.broadcast_to(z, (n_psi, n_r))], axis=-1).reshape(-1, 3)
+    a, b, g, rc = vortex_system(grid, load, table, tip)
+    passage = grid.n_psi // grid.n_blades
+    lam = np.zeros(pts.shape[0])
+    out = np.zeros((pts.shape[0], 3))
+    for t in range(passage):
+        wake_velocity(pts, np.full(pts.shape[0], t, dtype=np.int64), a, b, g, rc, grid.offsets,
+                      out)
+        lam -= out[:, 2]
+    lam = (lam / passage).reshape(n_psi, n_r)
+    rr, pp = np.meshgrid(r, psi)
+    sw = np.sqrt(rr).ravel()
+    basis = np.stack([np.ones(rr.size), (rr * np.cos(pp)).ravel(), (rr * np.sin(pp)).ravel()], 1)
+    _, cx, cy = np.linalg.lstsq(basis * sw[:, None], lam.ravel() * sw, rcond=None)[0]
+    mean = float(np.sum(lam * r[None, :]) / (n_psi * r.sum()))
+    return {"r": r, "psi": psi, "inflow": lam, "mean": mean, "k_x": float(cx / mean),
+            "k_y": float(cy / mean)}
 
 
 def landgrebe_tip_vortex(ages, CT: float, solidity: float, twist_deg: float, n_blades: int
