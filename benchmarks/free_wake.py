@@ -7,7 +7,10 @@ of the free-wake time (cProfile, cumulative time in the wake update), the
 first call of the wake kernels in a process (compilation or the numba
 cache), the inflow of the two trims (disk mean beside Glauert's momentum
 value, the first-harmonic gradients k_x, k_y of lambda_i = lambda_0 (1 +
-k_x r cos psi + k_y r sin psi)), and random in-bound designs with the free
+k_x r cos psi + k_y r sin psi), c_x = lambda_0 k_x), the free wake's
+time-averaged inflow over the disk (the actuator disk's quantity, without
+the blade's own trailers), Peters-He under the free-wake baseline's own
+loading (15 and 108 states), and random in-bound designs with the free
 wake (each started from the baseline's wake and trim): median wall time,
 how many converged and why not. Goal of the issue: a random design <= 1.5
 s median and <= 3x Peters-He. ``--validation`` adds the wake's reference
@@ -42,7 +45,8 @@ def _inflow_fit(details) -> dict:
     coef = np.linalg.lstsq(basis * np.sqrt(ww)[:, None], lam.ravel() * np.sqrt(ww),
                            rcond=None)[0]
     mean = float(np.sum(lam * w[None, :]) / (lam.shape[0] * w.sum()))
-    return {"mean": mean, "k_x": float(coef[1] / coef[0]), "k_y": float(coef[2] / coef[0])}
+    return {"mean": mean, "k_x": float(coef[1] / mean), "k_y": float(coef[2] / mean),
+            "c_x": float(coef[1]), "c_y": float(coef[2])}
 
 
 def _case(evaluate_detailed, config, design=None, keep=None):
@@ -103,6 +107,43 @@ def preceding_vortices(details, config, psi_deg=(190, 200, 210, 220, 240, 270, 3
         nearest.append({"blade": k + 1, "distance_R": float(d[i]),
                         "below_R": float(tip[2] - markers[i, 2])})
     out["nearest_marker_to_the_tip_at_200_deg"] = nearest
+    return out
+
+
+def _disk(details, config) -> dict:
+    """The converged wake's time-averaged inflow over the disk (``validation.disk_inflow``)."""
+    from simulator.inflow.free_wake.rotor_wake import wake_grid
+    from simulator.inflow.free_wake.validation import disk_inflow
+
+    setup, wake = details.setup, details.wake.wake
+    grid = wake_grid(config, setup.r_a, setup.dr_a)
+    d = disk_inflow(grid, wake.load, wake.table, wake.tip)
+    return {"mean": d["mean"], "k_x": d["k_x"], "k_y": d["k_y"], "c_x": d["k_x"] * d["mean"],
+            "c_y": d["k_y"] * d["mean"]}
+
+
+def _peters_he_under(details, config) -> dict:
+    """Peters-He (15 and 108 states) under the free-wake baseline's own periodic loading.
+
+    The two inflow models compared under the same blade loading (their
+    trims load the blades differently): mean, k_x, k_y of blade 1's
+    lambda_i as :func:`_inflow_fit` (weights r dr).
+    """
+    from simulator.inflow.free_wake.rotor_wake import wake_grid
+    from simulator.inflow.free_wake.validation import first_harmonic, peters_he_inflow
+
+    setup, trim, load = details.setup, details.trim, details.wake.wake.load
+    lift = trim.revolution.sections.lift / (setup.rho * (setup.omega * setup.radius)**2
+                                             * setup.radius)
+    grid = wake_grid(config, setup.r_a, setup.dr_a)
+    CT = float(lift[:, 0, :].sum(axis=0) @ setup.dr_a) * grid.n_blades / (math.pi * lift.shape[0])
+    out = {}
+    for M, P in ((4, 5), (10, 15)):
+        lam = peters_he_inflow(lift, setup.r_a, setup.dr_a, load.mu_x, load.lambda_free, CT,
+                               grid.n_psi, M, P)
+        fit = first_harmonic(grid, lam)
+        out[f"M{M}_P{P}"] = {"mean": fit["mean"], "k_x": fit["k_x"], "k_y": fit["k_y"],
+                             "c_x": fit["k_x"] * fit["mean"], "c_y": fit["k_y"] * fit["mean"]}
     return out
 
 
@@ -203,6 +244,8 @@ def main(argv=None) -> int:
     prof.disable()
     if kept[0].wake is not None and kept[0].wake.wake is not None:
         out["free_wake_baseline"]["preceding_tip_vortices"] = preceding_vortices(kept[0], free)
+        out["free_wake_baseline"]["disk_inflow"] = _disk(kept[0], free)
+        out["free_wake_baseline"]["peters_he_under_this_loading"] = _peters_he_under(kept[0], free)
     stats = pstats.Stats(prof)
     cumulative = {f"{k[0].rsplit('/', 1)[-1]}:{k[2]}": v[3] for k, v in stats.stats.items()}
     wake_s = cumulative.get("rotor_wake.py:update", 0.0)

@@ -28,6 +28,7 @@ from simulator.errors import InputError
 from simulator.inflow import momentum_inflow
 from simulator.inflow.free_wake.biot_savart import core_radius, induced_velocity, wake_velocity
 from simulator.inflow.free_wake.geometry import Loading, WakeGrid, vortex_system
+from simulator.inflow.free_wake.rotor_wake import rotor_loading
 from simulator.inflow.free_wake.validation import (
     disk_inflow,
     first_harmonic,
@@ -163,6 +164,18 @@ def test_forward_flight_disk_inflow_is_glauert_and_the_blades_own_wake_adds_to_i
     disk12 = disk_inflow(grid12, load12, table12, wake12["tip"])["mean"]
     assert blades_4 > 1.15 * disk["mean"]
     assert (blades_4 - disk["mean"]) > 3.0 * (blades_12 - disk12) > 0.0
+
+
+def test_the_circulation_turns_sign_in_the_reverse_flow_region():
+    # Kutta-Joukowski: the same lift with the air reaching the trailing edge first needs the
+    # opposite bound circulation; Gamma = L' / (rho |V|) is turned where r + mu_x sin psi < 0
+    r = np.array([0.1, 0.3, 0.5])
+    gamma = np.ones((72, 3))
+    load = rotor_loading(gamma, np.zeros((72, 3)), r, 36, 0.0, 1.0, 1.0, 0.35, 0.0)
+    psi = np.arange(36) * 2.0 * math.pi / 36
+    reverse = r[None, :] + 0.35 * np.sin(psi)[:, None] < 0.0
+    assert reverse.sum() > 0 and np.all(load.gamma[reverse] == -1.0)
+    assert np.all(load.gamma[~reverse] == 1.0)
 
 
 def test_free_wake_configuration_is_validated():

@@ -68,6 +68,11 @@ def rotor_loading(gamma: np.ndarray, w: np.ndarray, r: np.ndarray, n_psi: int, p
                   omega: float, radius: float, mu_x: float, lambda_free: float) -> Loading:
     """Blade 1's loading at the wake azimuths from a revolution of the response.
 
+    ``gamma`` is L' / (rho V), V the magnitude of the section velocity; in
+    the reverse-flow region (r + mu_x sin psi < 0, the air reaching the
+    trailing edge first) the same lift needs the opposite circulation
+    (Kutta-Joukowski, L' = rho V x Gamma), so its sign is turned there.
+
     Parameters
     ----------
     gamma : (n_steps, n_a) array
@@ -86,7 +91,9 @@ def rotor_loading(gamma: np.ndarray, w: np.ndarray, r: np.ndarray, n_psi: int, p
         Free stream in the hub frame, per Omega R.
     """
     stride = gamma.shape[0] // n_psi
-    g = gamma[::stride] / (omega * radius**2)
+    psi = 2.0 * math.pi * np.arange(n_psi) / n_psi
+    reverse = r[None, :] + mu_x * np.sin(psi)[:, None] < 0.0
+    g = np.where(reverse, -1.0, 1.0) * gamma[::stride] / (omega * radius**2)
     z = r[None, :] * math.sin(precone) + w[::stride] * math.cos(precone) / radius
     return Loading(np.ascontiguousarray(g), np.ascontiguousarray(z), float(mu_x),
                    float(lambda_free))

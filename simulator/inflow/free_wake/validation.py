@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from simulator.inflow import make_inflow
 from simulator.inflow.disk import momentum_inflow
 from simulator.inflow.free_wake.biot_savart import wake_velocity
 from simulator.inflow.free_wake.geometry import (
@@ -138,6 +139,62 @@ def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarra
     mean = float(np.sum(lam * r[None, :]) / (n_psi * r.sum()))
     return {"r": r, "psi": psi, "inflow": lam, "mean": mean, "k_x": float(cx / mean),
             "k_y": float(cy / mean)}
+
+
+def peters_he_inflow(lift: np.ndarray, r: np.ndarray, dr: np.ndarray, mu_x: float,
+                     lambda_free: float, CT: float, n_out: int, harmonics: int = 4,
+                     max_degree: int = 5, revolutions: int = 12) -> np.ndarray:
+    """Peters-He's periodic inflow under a given periodic blade loading (the wake's loading).
+
+    The finite-state wake of Peters & He (*J. Aircraft* 32(2), 1995) marched
+    with RK4 at the loading's steps (the half steps take the mean of the
+    neighbouring steps) for ``revolutions`` revolutions from its steady
+    uniform-loading start, then blade 1's lambda_i recorded over one more.
+
+    Parameters
+    ----------
+    lift : (n_steps, n_b, n_a) array
+        dL/dr / (rho (Omega R)^2 R) of every blade at every step (blade b at
+        psi + 2 pi b / n_b).
+    r, dr : (n_a,) arrays
+        Stations r/R and their quadrature weights.
+    mu_x, lambda_free : float
+        Free stream in the hub frame, per Omega R.
+    CT : float
+        Thrust coefficient (the start).
+    n_out : int
+        Azimuths of the returned table (a divisor of n_steps).
+    harmonics, max_degree : int
+        M and P of the model.
+    revolutions : int
+
+    Returns
+    -------
+    (n_out, n_a) array
+        lambda_i of blade 1.
+    """
+    n, n_b = lift.shape[0], lift.shape[1]
+    model = make_inflow("peters-he", n_b, harmonics=harmonics, max_degree=max_degree)
+    x = model.initial_states(CT, mu_x, momentum_inflow(CT, mu_x, lambda_free)[1])
+    h = 2.0 * math.pi / n
+    spread = 2.0 * math.pi * np.arange(n_b) / n_b
+
+    def rate(x, j, half):
+        load = 0.5 * (lift[j % n] + lift[(j + 1) % n]) if half else lift[j % n]
+        psi = (j + 0.5 * half) * h + spread
+        return model.rates(x, load, r, psi, mu_x, lambda_free + model.mean_inflow(x), dr)
+
+    out = np.zeros((n_out, r.size))
+    stride = n // n_out
+    for j in range(n * (revolutions + 1)):
+        if j >= n * revolutions and j % stride == 0:
+            out[(j % n) // stride] = model.velocity(x, r, np.full(r.size, (j % n) * h))
+        k1 = rate(x, j, 0)
+        k2 = rate(x + 0.5 * h * k1, j, 1)
+        k3 = rate(x + 0.5 * h * k2, j, 1)
+        k4 = rate(x + h * k3, j + 1, 0)
+        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return out
 
 
 def landgrebe_tip_vortex(ages, CT: float, solidity: float, twist_deg: float, n_blades: int
