@@ -136,19 +136,20 @@ def _on_the_diameter(grid, load, table, tip, x):
     return lam / passage
 
 
-@pytest.mark.parametrize("sweeps", [0, 12])
-def test_skewed_wake_at_the_disk_centre_is_the_vortex_cylinder(sweeps):
-    # Coleman, Feingold & Stempin (1945); Castles & De Leeuw (1954): a uniformly loaded disk's
-    # skewed cylinder induces C_T / (2 V) at the centre (Glauert's value), slope tan(chi/2)
-    # along the longitudinal diameter. Rigid (sweeps 0) and relaxed wakes, no root cut-out; 2
-    # turns (the wake 4.4 R downstream) and 10 deg steps: 2 % on the centre value, 3 % on
-    # the slope (a 36-blade rigid wake of 8 turns gives 1.001 and 0.898 / 0.882).
-    grid, load, table, wake, lam_i, chi = _forward_case(0.0, sweeps=sweeps)
+def test_skewed_wake_at_the_disk_centre_is_the_vortex_cylinder():
+    # Coleman, Feingold & Stempin (1945); Castles & De Leeuw (1954): the rigid skewed cylinder of
+    # a uniformly loaded disk induces C_T / (2 V) at the centre (Glauert's value), with the
+    # slope tan(chi/2) along the longitudinal diameter. Rigid wake, no root cut-out, 2 turns
+    # (the wake ends 4.4 R downstream) and 10 deg steps: 2 % on the centre value, 3 % on the
+    # slope (a 36-blade rigid wake of 8 turns at 5 deg gives 1.001 and 0.898 / 0.882).
+    # The relaxed wake is not the rigid cylinder (its distortion): within 10 % of it.
     x = np.linspace(-0.3, 0.3, 13)
-    lam = _on_the_diameter(grid, load, table, wake["tip"], x)
-    assert lam[6] == pytest.approx(lam_i, rel=0.02)
-    slope = np.polyfit(x, lam, 1)[0] / lam[6]
-    assert slope == pytest.approx(math.tan(0.5 * chi), rel=0.03)
+    for sweeps, centre_tol, slope_tol in ((0, 0.02, 0.03), (12, 0.02, 0.10)):
+        grid, load, table, wake, lam_i, chi = _forward_case(0.0, sweeps=sweeps)
+        lam = _on_the_diameter(grid, load, table, wake["tip"], x)
+        assert lam[6] == pytest.approx(lam_i, rel=centre_tol)
+        slope = np.polyfit(x, lam, 1)[0] / lam[6]
+        assert slope == pytest.approx(math.tan(0.5 * chi), rel=slope_tol)
 
 
 def test_forward_flight_disk_inflow_is_glauert_and_the_blades_own_wake_adds_to_it():

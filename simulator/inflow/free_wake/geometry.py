@@ -150,15 +150,32 @@ def tip_vortex_strength(grid: WakeGrid, gamma: np.ndarray) -> tuple[np.ndarray, 
     positive trailer strengths g_m = Gamma_(m-1) - Gamma_m (the tip when
     there is none).
     """
+    strength, radius, _ = rolled_up_vortices(grid, gamma)
+    return strength, radius
+
+
+def rolled_up_vortices(grid: WakeGrid, gamma: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Peak circulation, tip and inboard roll-up radii of every release azimuth, (n_psi,) each.
+
+    The trailed vorticity inboard of the peak totals -max_r Gamma; it rolls
+    up into the inboard vortex at the centroid of its negative trailers
+    (the root edge when there is none), as the outboard part does into the
+    tip vortex (:func:`tip_vortex_strength`).
+    """
     peak = np.argmax(gamma, axis=1)
     strength = np.maximum(gamma.max(axis=1), 0.0)
     trail = _trailer_strengths(gamma)
     radius = np.ones(grid.n_psi)
+    inboard = np.full(grid.n_psi, float(grid.edges[0]))
     for j in range(grid.n_psi):
         g = np.maximum(trail[j, peak[j] + 1:], 0.0)
         if g.sum() > 0.0:
             radius[j] = float(grid.edges[peak[j] + 1:] @ g / g.sum())
-    return strength, radius
+        g = np.maximum(-trail[j, :peak[j] + 1], 0.0)
+        if g.sum() > 0.0:
+            inboard[j] = float(grid.edges[:peak[j] + 1] @ g / g.sum())
+    return strength, radius, inboard
 
 
 def _trailer_strengths(gamma: np.ndarray) -> np.ndarray:
@@ -225,7 +242,7 @@ def vortex_system(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndar
     n, nn, h = grid.n_psi, grid.n_near, grid.step
     j = np.arange(n)
     gamma = load.gamma
-    strength, _ = tip_vortex_strength(grid, gamma)
+    strength, _, inboard = rolled_up_vortices(grid, gamma)
     a_parts, b_parts, g_parts, c_parts = [], [], [], []
     # near wake: points of every edge at ages 0 .. n_near, (n_psi, n_near + 1, n_e, 3)
     k = np.arange(nn + 1)
@@ -258,6 +275,21 @@ def vortex_system(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndar
     rel0 = (j[:, None] - nn - seg[None, :]) % n
     rel1 = (rel0 - 1) % n
     g_tip = 0.5 * (strength[rel0] + strength[rel1])
+    # inboard vortex (rigid from its release, as the near wake) and the shed vorticity of the
+    # rolled-up wake: node k of the ladder sheds g_(k-1) - g_k from the tip to the inboard vortex
+    lag = nn + np.arange(m + 1)
+    index = (j[:, None] - lag[None, :]) % n
+    inner = released(grid, load, table, inboard[index], index, lag[None, :] * h)
+    a_parts.append(inner[:, :-1])
+    b_parts.append(inner[:, 1:])
+    g_parts.append(-g_tip)
+    c_parts.append(np.full(g_tip.shape, grid.sheet_core))
+    padded = np.pad(g_tip, ((0, 0), (1, 1)))
+    shed = (padded[:, :-1] - padded[:, 1:])[:, 1:]
+    a_parts.append(full[:, 1:])
+    b_parts.append(inner[:, 1:])
+    g_parts.append(shed)
+    c_parts.append(np.full(shed.shape, grid.sheet_core))
     a_parts.append(full[:, :-1])
     b_parts.append(full[:, 1:])
     g_parts.append(g_tip)
