@@ -50,12 +50,12 @@ def _inflow_fit(details) -> dict:
 
 
 def _case(evaluate_detailed, config, design=None, keep=None):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     result, details = evaluate_detailed(design, config)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if keep is not None:
         keep.append(details)
-    out = {"wall_s": wall, "converged": result.converged, "reason": result.reason,
+    out = {"wall_s": wall, "cpu_s": cpu, "converged": result.converged, "reason": result.reason,
            "revolutions": result.trim["revolutions"] if result.trim else None}
     if result.objectives is not None:
         out.update(J_V=result.objectives["vibration"], power=result.objectives["power"],
@@ -275,6 +275,8 @@ def main(argv=None) -> int:
     if random_fw:
         out["random_free_wake_median_s"] = statistics.median(c["wall_s"] for c in random_fw)
         out["random_peters_he_median_s"] = statistics.median(c["wall_s"] for c in random_ph)
+        out["random_free_wake_median_cpu_s"] = statistics.median(c["cpu_s"] for c in random_fw)
+        out["random_peters_he_median_cpu_s"] = statistics.median(c["cpu_s"] for c in random_ph)
     out["random_free_wake_converged"] = sum(c["converged"] for c in random_fw)
     out["random_peters_he_converged"] = sum(c["converged"] for c in random_ph)
     out["random_free_wake_not_converged"] = [c["reason"] for c in random_fw if not c["converged"]]

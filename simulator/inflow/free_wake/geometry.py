@@ -25,6 +25,18 @@ psi_j = j dpsi, wake ages zeta_k = k dpsi, the same step):
   circulation of its release time, released at the centroid of the
   outboard trailed vorticity (Betz roll-up; Johnson, *Rotorcraft
   Aeromechanics*, 2013, sec. 8.4), whose markers r(psi, zeta) are free;
+* the rest of the trailed vorticity, -max_r Gamma inboard of the peak,
+  rolled up into an inboard vortex at the centroid of its negative
+  trailers (the root vortex of a uniform loading), convected rigidly as
+  the near wake, and the shed vorticity of the rolled-up wake: at every
+  age node a spanwise segment from the tip to the inboard vortex carrying
+  the change of the tip vortex's strength there, and one closing the
+  ladder at its end. The rolled-up wake then conserves circulation
+  (Helmholtz): a tip vortex whose strength varies with its release
+  azimuth, without the inboard vortex and the shed segments, sheds
+  vorticity into nothing at every node, and with the inboard sheet cut
+  at ``zeta_nw`` it acts as the wake of a disk loaded with the peak
+  circulation everywhere (the trimmed baseline's k_x doubled);
 * a far wake continuing the last free turn of every tip vortex by its own
   displacement per turn (the closure of hover; in forward flight it carries
   the vortex further downstream).
