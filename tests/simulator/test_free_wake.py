@@ -86,6 +86,24 @@ def test_vatistas_core_profile_and_its_potential_limit():
     assert v[-1] == pytest.approx(gamma / (2.0 * math.pi * h[-1]), rel=1e-3)
 
 
+def test_the_wake_kernel_is_the_sum_over_every_blades_segments():
+    # wake_velocity (single precision, grouped by time) against the double-precision sum of
+    # the segments of blade 1's system at time (j + offset_k) for every blade k
+    rng = np.random.default_rng(3)
+    n_t, n_s, offsets = 6, 7, np.array([0, 3], dtype=np.int64)
+    a, b = rng.normal(size=(n_t, n_s, 3)), rng.normal(size=(n_t, n_s, 3))
+    gamma, rc = rng.normal(size=(n_t, n_s)), rng.uniform(0.01, 0.1, size=(n_t, n_s))
+    points, times = rng.normal(size=(20, 3)), rng.integers(0, n_t, size=20)
+    got = np.zeros((20, 3))
+    wake_velocity(points, times, a, b, gamma, rc, offsets, got)
+    for p in range(20):
+        want = np.zeros((1, 3))
+        for k in offsets:
+            t = (times[p] + k) % n_t
+            induced_velocity(points[p:p + 1], a[t], b[t], gamma[t], rc[t], want)
+        assert np.allclose(got[p], want[0], rtol=1e-5, atol=1e-5 * np.abs(want).max())
+
+
 def test_core_growth_follows_squire_with_the_turbulent_viscosity():
     nu, omega, r0 = 1.46e-5, 44.5, 0.027
     rc = core_radius(r0, [0.0, 2.0 * math.pi], 20.0, nu, omega, 1e-4)

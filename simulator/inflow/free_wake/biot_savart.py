@@ -85,6 +85,12 @@ def induced_velocity(points, a, b, gamma, rc, out):
 def wake_velocity(points, point_time, a, b, gamma, rc, offsets, out):
     """Velocity at points of several times from the wake systems of all blades, into ``out``.
 
+    The sum of :func:`segment_velocity` over the segments of every blade's
+    system at each point's time, in single precision (relative error of
+    order 1e-6 against the double-precision :func:`induced_velocity`, far
+    below the wake's tolerances; the points of one time share the segments,
+    so the inner loop over them vectorizes).
+
     Parameters
     ----------
     points : (n_p, 3) array
@@ -102,25 +108,63 @@ def wake_velocity(points, point_time, a, b, gamma, rc, offsets, out):
         Overwritten with the induced velocity.
     """
     n_t = a.shape[0]
-    rc4 = rc * rc * rc * rc
-    out[:, :] = 0.0
-    for p in range(points.shape[0]):
-        px, py, pz = points[p, 0], points[p, 1], points[p, 2]
-        sx = sy = sz = 0.0
+    order = np.argsort(point_time, kind="mergesort")
+    start = np.zeros(n_t + 1, dtype=np.int64)
+    for p in range(point_time.size):
+        start[point_time[p] % n_t + 1] += 1
+    start = np.cumsum(start)
+    pts = points[order]
+    f32 = np.float32
+    vx = np.zeros(order.size, f32)
+    vy = np.zeros(order.size, f32)
+    vz = np.zeros(order.size, f32)
+    _grouped(pts[:, 0].astype(f32), pts[:, 1].astype(f32), pts[:, 2].astype(f32), start,
+             a[:, :, 0].astype(f32), a[:, :, 1].astype(f32), a[:, :, 2].astype(f32),
+             b[:, :, 0].astype(f32), b[:, :, 1].astype(f32), b[:, :, 2].astype(f32),
+             gamma.astype(f32), (rc * rc * rc * rc).astype(f32), offsets, vx, vy, vz)
+    for i in range(order.size):
+        out[order[i], 0] = vx[i]
+        out[order[i], 1] = vy[i]
+        out[order[i], 2] = vz[i]
+
+
+@njit(cache=True, fastmath=True)
+def _grouped(px, py, pz, start, ax, ay, az, bx, by, bz, gamma, rc4, offsets, vx, vy, vz):
+    """:func:`wake_velocity`'s sum, the points sorted by time (``start``: the first of each)."""
+    n_t, n_s = ax.shape
+    tiny = np.float32(1e-30)
+    quarter = np.float32(0.25 / math.pi)
+    for j in range(n_t):
+        p0, p1 = start[j], start[j + 1]
+        if p1 == p0:
+            continue
         for k in range(offsets.size):
-            t = (point_time[p] + offsets[k]) % n_t
-            for s in range(a.shape[1]):
+            t = (j + offsets[k]) % n_t
+            for s in range(n_s):
                 g = gamma[t, s]
                 if g == 0.0:
                     continue
-                vx, vy, vz = _segment(px, py, pz, a[t, s, 0], a[t, s, 1], a[t, s, 2],
-                                      b[t, s, 0], b[t, s, 1], b[t, s, 2], g, rc4[t, s])
-                sx += vx
-                sy += vy
-                sz += vz
-        out[p, 0] = sx
-        out[p, 1] = sy
-        out[p, 2] = sz
+                sax, say, saz = ax[t, s], ay[t, s], az[t, s]
+                sbx, sby, sbz = bx[t, s], by[t, s], bz[t, s]
+                r0x, r0y, r0z = sbx - sax, sby - say, sbz - saz
+                l0 = r0x * r0x + r0y * r0y + r0z * r0z + tiny
+                c4 = rc4[t, s]
+                q = quarter * g / l0
+                for p in range(p0, p1):
+                    r1x, r1y, r1z = px[p] - sax, py[p] - say, pz[p] - saz
+                    r2x, r2y, r2z = px[p] - sbx, py[p] - sby, pz[p] - sbz
+                    cx = r1y * r2z - r1z * r2y
+                    cy = r1z * r2x - r1x * r2z
+                    cz = r1x * r2y - r1y * r2x
+                    n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z + tiny)
+                    n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z + tiny)
+                    h2 = (cx * cx + cy * cy + cz * cz) / l0
+                    dot = ((r0x * r1x + r0y * r1y + r0z * r1z) / n1
+                           - (r0x * r2x + r0y * r2y + r0z * r2z) / n2)
+                    f = q * dot / math.sqrt(c4 + h2 * h2)
+                    vx[p] += f * cx
+                    vy[p] += f * cy
+                    vz[p] += f * cz
 
 
 def core_radius(r_c0: float, age, gamma: float, nu: float, omega: float, a_1: float) -> np.ndarray:
