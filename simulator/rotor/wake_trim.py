@@ -17,6 +17,14 @@ Never a hang: at most ``max_updates`` updates, each bounded by the
 evaluation's deadline (``TimeLimitExceeded`` from the response or from
 the wake); a wake that does not settle gives ``converged = False`` and
 the reason.
+
+The relaxation factor ``[free_wake] relaxation`` (geometry and table) is
+halved whenever the geometry change has not fallen by 10 % over the last
+four updates: a design whose relaxed iteration settles into a cycle (seen
+as a period-2 oscillation of the change, the fixed point unstable at the
+configured factor) is damped until it converges (adaptive
+under-relaxation of the fixed-point iteration; each update's factor is in
+``history``).
 """
 
 import math
@@ -95,6 +103,10 @@ class WakeTrim:
         return out
 
 
+#: Updates over which the geometry change must fall by 10 %; else the relaxation is halved
+_STALL = 4
+
+
 def _rounded(x: float):
     return None if not math.isfinite(x) else float(f"{x:.4g}")
 
@@ -131,6 +143,7 @@ def trim_with_wake(setup: RotorSetup, config: Config, start: TrimStart | None = 
     trim = solve(setup, config, start, deadline)
     history: list = []
     change = d_table = math.inf
+    relaxation, since = fw.relaxation, 0
     for n in range(1, fw.max_updates + 1):
         if not trim.converged:
             return WakeTrim(trim, setup, wake, n - 1, change, d_table, False,
@@ -141,7 +154,7 @@ def trim_with_wake(setup: RotorSetup, config: Config, start: TrimStart | None = 
         load = rotor_loading(bound_circulation(setup, rev)[:, 0, :], rev.field("w")[:, 0, :],
                              setup.r_a, grid.n_psi, setup.precone, setup.omega, setup.radius,
                              setup.mu * math.cos(c.alpha_shaft), setup.mu * math.sin(c.alpha_shaft))
-        wake, change = update(grid, load, wake, setup.inflow.table, fw.relaxation,
+        wake, change = update(grid, load, wake, setup.inflow.table, relaxation,
                               fw.sweeps_per_update)
         table = to_steps(wake.table, steps)
         d_table = float(np.abs(table - setup.inflow.table).max())
@@ -149,7 +162,9 @@ def trim_with_wake(setup: RotorSetup, config: Config, start: TrimStart | None = 
         trim = solve(setup, config, TrimStart.of(trim), deadline)
         history.append({"change": change, "inflow_change": d_table,
                         "trim_residual": float(np.abs(trim.residuals).max()),
-                        "revolutions": float(trim.revolutions)})
+                        "revolutions": float(trim.revolutions), "relaxation": relaxation})
+        if len(history) - since > _STALL and change > 0.9 * history[-1 - _STALL]["change"]:
+            relaxation, since = 0.5 * relaxation, len(history)
         if (trim.converged and change < fw.tolerance and d_table < fw.inflow_tolerance):
             return WakeTrim(trim, setup, wake, n, change, d_table, True, "", history)
     return WakeTrim(trim, setup, wake, fw.max_updates, change, d_table, False,
