@@ -175,18 +175,16 @@ def rolled_up_vortices(grid: WakeGrid, gamma: np.ndarray
     (the root edge when there is none), as the outboard part does into the
     tip vortex (:func:`tip_vortex_strength`).
     """
-    peak = np.argmax(gamma, axis=1)
+    peak = np.argmax(gamma, axis=1)[:, None]
     strength = np.maximum(gamma.max(axis=1), 0.0)
     trail = _trailer_strengths(gamma)
-    radius = np.ones(grid.n_psi)
-    inboard = np.full(grid.n_psi, float(grid.edges[0]))
-    for j in range(grid.n_psi):
-        g = np.maximum(trail[j, peak[j] + 1:], 0.0)
-        if g.sum() > 0.0:
-            radius[j] = float(grid.edges[peak[j] + 1:] @ g / g.sum())
-        g = np.maximum(-trail[j, :peak[j] + 1], 0.0)
-        if g.sum() > 0.0:
-            inboard[j] = float(grid.edges[:peak[j] + 1] @ g / g.sum())
+    edge = np.arange(trail.shape[1])[None, :]
+    outer = np.where(edge > peak, np.maximum(trail, 0.0), 0.0)
+    inner = np.where(edge <= peak, np.maximum(-trail, 0.0), 0.0)
+    total, total_in = outer.sum(axis=1), inner.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        radius = np.where(total > 0.0, outer @ grid.edges / total, 1.0)
+        inboard = np.where(total_in > 0.0, inner @ grid.edges / total_in, float(grid.edges[0]))
     return strength, radius, inboard
 
 
@@ -207,12 +205,11 @@ def released(grid: WakeGrid, load: Loading, table: np.ndarray, r, index, age) ->
                                                                                           float))
     index = index % grid.n_psi
     psi = index * grid.step
-    z0 = np.empty(r.shape)
-    lam = np.empty(r.shape)
-    for idx in np.unique(index):
-        sel = index == idx
-        z0[sel] = np.interp(r[sel], grid.r, load.z[idx])
-        lam[sel] = np.interp(r[sel], grid.r, table[idx])
+    # np.interp along each row (constant beyond the end stations)
+    i = np.clip(np.searchsorted(grid.r, r) - 1, 0, grid.r.size - 2)
+    w = np.clip((r - grid.r[i]) / (grid.r[i + 1] - grid.r[i]), 0.0, 1.0)
+    z0 = (1.0 - w) * load.z[index, i] + w * load.z[index, i + 1]
+    lam = (1.0 - w) * table[index, i] + w * table[index, i + 1]
     x = r * np.cos(psi) + load.mu_x * age
     y = r * np.sin(psi)
     z = z0 - (load.lambda_free + lam) * age
@@ -345,9 +342,9 @@ def relax(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarray,
     new = np.empty_like(tip)
     start = (j - grid.n_near) % n
     new[:, 0] = released(grid, load, table, radius[start], start, grid.n_near * h)
+    before = (j - 1) % n
     for k in range(1, grid.n_tip + 1):
-        new[:, k] = np.roll(new[:, k - 1], 1, axis=0) + 0.5 * h * (
-            vel[:, k] + np.roll(vel[:, k - 1], 1, axis=0))
+        new[:, k] = new[before, k - 1] + 0.5 * h * (vel[:, k] + vel[before, k - 1])
     first = max(1, min(grid.n_tip + 1, grid.n_psi - grid.n_near + 1))
     change = float(np.sqrt(np.mean(np.sum((new - tip)[:, :first] ** 2, axis=-1))))
     return tip + relaxation * (new - tip), change
