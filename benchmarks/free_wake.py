@@ -111,15 +111,22 @@ def preceding_vortices(details, config, psi_deg=(190, 200, 210, 220, 240, 270, 3
 
 
 def _disk(details, config) -> dict:
-    """The converged wake's time-averaged inflow over the disk (``validation.disk_inflow``)."""
+    """The converged wake's time-averaged inflow over the disk (``validation.disk_inflow``).
+
+    Beside it the rigid vortex lattice of the same loading, every trailer and shed
+    segment over two turns without roll-up (``validation.lattice_disk_inflow``).
+    """
     from simulator.inflow.free_wake.rotor_wake import wake_grid
-    from simulator.inflow.free_wake.validation import disk_inflow
+    from simulator.inflow.free_wake.validation import disk_inflow, lattice_disk_inflow
 
     setup, wake = details.setup, details.wake.wake
     grid = wake_grid(config, setup.r_a, setup.dr_a)
-    d = disk_inflow(grid, wake.load, wake.table, wake.tip)
-    return {"mean": d["mean"], "k_x": d["k_x"], "k_y": d["k_y"], "c_x": d["k_x"] * d["mean"],
-            "c_y": d["k_y"] * d["mean"]}
+    out = {}
+    for name, d in (("free_wake", disk_inflow(grid, wake.load, wake.table, wake.tip)),
+                    ("rigid_lattice", lattice_disk_inflow(grid, wake.load, wake.table))):
+        out[name] = {"mean": d["mean"], "k_x": d["k_x"], "k_y": d["k_y"],
+                     "c_x": d["k_x"] * d["mean"], "c_y": d["k_y"] * d["mean"]}
+    return out
 
 
 def _peters_he_under(details, config) -> dict:

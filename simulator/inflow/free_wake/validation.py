@@ -16,6 +16,7 @@ the wake relaxed with the circulation fixed: the wake alone, against
   and Pitt & Peters' (15 pi / 32) tan(chi/2) (Pitt & Peters 1981).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -93,7 +94,7 @@ def first_harmonic(grid: WakeGrid, inflow: np.ndarray, r_min: float = 0.0) -> di
 
 
 def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarray,
-                n_r: int = 25, n_psi: int = 72) -> dict:
+                n_r: int = 25, n_psi: int = 72, system=None) -> dict:
     """The wake's time-averaged induced inflow over the disk, at points fixed in the hub frame.
 
     Momentum theory (Glauert) and the vortex cylinder (Coleman, Feingold &
@@ -108,7 +109,10 @@ def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarra
     system at the points (r_i, psi_m) of the cone of the blade's mean
     height, r_i uniform over the blade's span (the root cut-out to the
     tip, cell centres), averaged over the wake time steps of one blade
-    passage (the wake is periodic with it).
+    passage (the wake is periodic with it). ``system``: the segments to
+    use (a, b, gamma, rc of
+    :func:`~simulator.inflow.free_wake.geometry.vortex_system`) if not
+    those of ``tip``.
 
     Returns
     -------
@@ -123,7 +127,7 @@ def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarra
     z = np.interp(r, grid.r, load.z.mean(axis=0))
     pts = np.stack([r[None, :] * np.cos(psi)[:, None], r[None, :] * np.sin(psi)[:, None],
                     np.broadcast_to(z, (n_psi, n_r))], axis=-1).reshape(-1, 3)
-    a, b, g, rc = vortex_system(grid, load, table, tip)
+    a, b, g, rc = vortex_system(grid, load, table, tip) if system is None else system
     passage = grid.n_psi // grid.n_blades
     lam = np.zeros(pts.shape[0])
     out = np.zeros((pts.shape[0], 3))
@@ -139,6 +143,25 @@ def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarra
     mean = float(np.sum(lam * r[None, :]) / (n_psi * r.sum()))
     return {"r": r, "psi": psi, "inflow": lam, "mean": mean, "k_x": float(cx / mean),
             "k_y": float(cy / mean)}
+
+
+def lattice_disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, turns: float = 2.0
+                        ) -> dict:
+    """:func:`disk_inflow` of the rigid vortex lattice of the same loading: no roll-up.
+
+    Every trailer (dGamma/dr at every panel edge) and every shed segment
+    (dGamma/dpsi) kept over ``turns`` of wake age, convected rigidly as the
+    near wake (free stream and the blade's inflow at release): the
+    prescribed, undistorted wake of the distributed vorticity (the vortex
+    counterpart of the actuator disk's linear theory), against which the
+    rolled-up free wake's tip and inboard vortices can be judged.
+    """
+    lattice = dataclasses.replace(grid, n_near=round(turns * grid.n_psi), n_tip=1, n_far=0)
+    tip = rigid_tip_vortex(lattice, load, table, float(table.mean()))
+    a, b, g, rc = vortex_system(lattice, load, table, tip)
+    g = g.copy()
+    g[:, -3:] = 0.0  # the rolled-up tip and inboard vortices and their shed segment
+    return disk_inflow(lattice, load, table, tip, system=(a, b, g, rc))
 
 
 def peters_he_inflow(lift: np.ndarray, r: np.ndarray, dr: np.ndarray, mu_x: float,
