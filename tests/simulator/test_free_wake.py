@@ -6,7 +6,8 @@ potential limit, Squire's core growth. A hover wake of uniform disk
 loading (constant circulation): it converges, and its induced power is at
 or above momentum theory, kappa = C_Pi / (C_T^1.5 / sqrt 2) in 1.05-1.3
 (Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed. 2006, sec.
-2.6). Forward flight at mu = 0.35 with uniform loading: the skewed wake at
+2.6), and its disk inflow is momentum theory's. Forward flight at mu = 0.35
+with uniform loading: the skewed wake at
 the disk centre against the vortex cylinder (Coleman, Feingold & Stempin,
 NACA ARR L5E10, 1945; Castles & De Leeuw, NACA Report 1184, 1954: C_T /
 (2 V), Glauert's value, and the slope tan(chi/2) along the longitudinal
@@ -120,10 +121,17 @@ def _grid(n_psi, turns, far_turns, near_deg=30.0):
 
 
 def test_hover_wake_converges_and_its_induced_power_is_above_momentum_theory():
-    wake = uniform_wake(_grid(36, 3, 4), 0.005, 0.0, 0.0, 40)
+    grid = _grid(36, 3, 4)
+    wake = uniform_wake(grid, 0.005, 0.0, 0.0, 40)
     assert wake["change"] < 1e-3
     assert wake["CT"] == pytest.approx(0.005, rel=1e-12)
     assert 1.05 <= wake["kappa"] <= 1.3
+    # the wake's own inflow over the disk is momentum theory's sqrt(C_T / 2) (measured 1.002);
+    # 5 %: the wake ends 7 turns down (1.7 R), the root cut-out carries no load
+    shape = (grid.n_psi, grid.r.size)
+    load = Loading(np.full(shape, wake["gamma"]), np.zeros(shape), 0.0, 0.0)
+    disk = disk_inflow(grid, load, np.full(shape, math.sqrt(0.0025)), wake["tip"])
+    assert disk["mean"] == pytest.approx(math.sqrt(0.0025), rel=0.05)
 
 
 MU, ALPHA_S, CT_FF = 0.35, math.radians(6.0), 0.005
