@@ -25,6 +25,18 @@ psi_j = j dpsi, wake ages zeta_k = k dpsi, the same step):
   circulation of its release time, released at the centroid of the
   outboard trailed vorticity (Betz roll-up; Johnson, *Rotorcraft
   Aeromechanics*, 2013, sec. 8.4), whose markers r(psi, zeta) are free;
+* the rest of the trailed vorticity, -max_r Gamma inboard of the peak,
+  rolled up into an inboard vortex at the centroid of its negative
+  trailers (the root vortex of a uniform loading), convected rigidly as
+  the near wake, and the shed vorticity of the rolled-up wake: at every
+  age node a spanwise segment from the tip to the inboard vortex carrying
+  the change of the tip vortex's strength there, and one closing the
+  ladder at its end. The rolled-up wake then conserves circulation
+  (Helmholtz): a tip vortex whose strength varies with its release
+  azimuth, without the inboard vortex and the shed segments, sheds
+  vorticity into nothing at every node, and with the inboard sheet cut
+  at ``zeta_nw`` it acts as the wake of a disk loaded with the peak
+  circulation everywhere (the trimmed baseline's k_x doubled);
 * a far wake continuing the last free turn of every tip vortex by its own
   displacement per turn (the closure of hover; in forward flight it carries
   the vortex further downstream).
@@ -150,15 +162,30 @@ def tip_vortex_strength(grid: WakeGrid, gamma: np.ndarray) -> tuple[np.ndarray, 
     positive trailer strengths g_m = Gamma_(m-1) - Gamma_m (the tip when
     there is none).
     """
-    peak = np.argmax(gamma, axis=1)
+    strength, radius, _ = rolled_up_vortices(grid, gamma)
+    return strength, radius
+
+
+def rolled_up_vortices(grid: WakeGrid, gamma: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Peak circulation, tip and inboard roll-up radii of every release azimuth, (n_psi,) each.
+
+    The trailed vorticity inboard of the peak totals -max_r Gamma; it rolls
+    up into the inboard vortex at the centroid of its negative trailers
+    (the root edge when there is none), as the outboard part does into the
+    tip vortex (:func:`tip_vortex_strength`).
+    """
+    peak = np.argmax(gamma, axis=1)[:, None]
     strength = np.maximum(gamma.max(axis=1), 0.0)
     trail = _trailer_strengths(gamma)
-    radius = np.ones(grid.n_psi)
-    for j in range(grid.n_psi):
-        g = np.maximum(trail[j, peak[j] + 1:], 0.0)
-        if g.sum() > 0.0:
-            radius[j] = float(grid.edges[peak[j] + 1:] @ g / g.sum())
-    return strength, radius
+    edge = np.arange(trail.shape[1])[None, :]
+    outer = np.where(edge > peak, np.maximum(trail, 0.0), 0.0)
+    inner = np.where(edge <= peak, np.maximum(-trail, 0.0), 0.0)
+    total, total_in = outer.sum(axis=1), inner.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        radius = np.where(total > 0.0, outer @ grid.edges / total, 1.0)
+        inboard = np.where(total_in > 0.0, inner @ grid.edges / total_in, float(grid.edges[0]))
+    return strength, radius, inboard
 
 
 def _trailer_strengths(gamma: np.ndarray) -> np.ndarray:
@@ -178,12 +205,11 @@ def released(grid: WakeGrid, load: Loading, table: np.ndarray, r, index, age) ->
                                                                                           float))
     index = index % grid.n_psi
     psi = index * grid.step
-    z0 = np.empty(r.shape)
-    lam = np.empty(r.shape)
-    for idx in np.unique(index):
-        sel = index == idx
-        z0[sel] = np.interp(r[sel], grid.r, load.z[idx])
-        lam[sel] = np.interp(r[sel], grid.r, table[idx])
+    # np.interp along each row (constant beyond the end stations)
+    i = np.clip(np.searchsorted(grid.r, r) - 1, 0, grid.r.size - 2)
+    w = np.clip((r - grid.r[i]) / (grid.r[i + 1] - grid.r[i]), 0.0, 1.0)
+    z0 = (1.0 - w) * load.z[index, i] + w * load.z[index, i + 1]
+    lam = (1.0 - w) * table[index, i] + w * table[index, i + 1]
     x = r * np.cos(psi) + load.mu_x * age
     y = r * np.sin(psi)
     z = z0 - (load.lambda_free + lam) * age
@@ -225,7 +251,7 @@ def vortex_system(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndar
     n, nn, h = grid.n_psi, grid.n_near, grid.step
     j = np.arange(n)
     gamma = load.gamma
-    strength, _ = tip_vortex_strength(grid, gamma)
+    strength, _, inboard = rolled_up_vortices(grid, gamma)
     a_parts, b_parts, g_parts, c_parts = [], [], [], []
     # near wake: points of every edge at ages 0 .. n_near, (n_psi, n_near + 1, n_e, 3)
     k = np.arange(nn + 1)
@@ -258,6 +284,21 @@ def vortex_system(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndar
     rel0 = (j[:, None] - nn - seg[None, :]) % n
     rel1 = (rel0 - 1) % n
     g_tip = 0.5 * (strength[rel0] + strength[rel1])
+    # inboard vortex (rigid from its release, as the near wake) and the shed vorticity of the
+    # rolled-up wake: node k of the ladder sheds g_(k-1) - g_k from the tip to the inboard vortex
+    lag = nn + np.arange(m + 1)
+    index = (j[:, None] - lag[None, :]) % n
+    inner = released(grid, load, table, inboard[index], index, lag[None, :] * h)
+    a_parts.append(inner[:, :-1])
+    b_parts.append(inner[:, 1:])
+    g_parts.append(-g_tip)
+    c_parts.append(np.full(g_tip.shape, grid.sheet_core))
+    padded = np.pad(g_tip, ((0, 0), (1, 1)))
+    shed = (padded[:, :-1] - padded[:, 1:])[:, 1:]
+    a_parts.append(full[:, 1:])
+    b_parts.append(inner[:, 1:])
+    g_parts.append(shed)
+    c_parts.append(np.full(shed.shape, grid.sheet_core))
     a_parts.append(full[:, :-1])
     b_parts.append(full[:, 1:])
     g_parts.append(g_tip)
@@ -301,9 +342,9 @@ def relax(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarray,
     new = np.empty_like(tip)
     start = (j - grid.n_near) % n
     new[:, 0] = released(grid, load, table, radius[start], start, grid.n_near * h)
+    before = (j - 1) % n
     for k in range(1, grid.n_tip + 1):
-        new[:, k] = np.roll(new[:, k - 1], 1, axis=0) + 0.5 * h * (
-            vel[:, k] + np.roll(vel[:, k - 1], 1, axis=0))
+        new[:, k] = new[before, k - 1] + 0.5 * h * (vel[:, k] + vel[before, k - 1])
     first = max(1, min(grid.n_tip + 1, grid.n_psi - grid.n_near + 1))
     change = float(np.sqrt(np.mean(np.sum((new - tip)[:, :first] ** 2, axis=-1))))
     return tip + relaxation * (new - tip), change

@@ -16,17 +16,21 @@ the wake relaxed with the circulation fixed: the wake alone, against
   and Pitt & Peters' (15 pi / 32) tan(chi/2) (Pitt & Peters 1981).
 """
 
+import dataclasses
 import math
 
 import numpy as np
 
+from simulator.inflow import make_inflow
 from simulator.inflow.disk import momentum_inflow
+from simulator.inflow.free_wake.biot_savart import wake_velocity
 from simulator.inflow.free_wake.geometry import (
     Loading,
     WakeGrid,
     blade_inflow,
     relax,
     rigid_tip_vortex,
+    vortex_system,
 )
 
 
@@ -87,6 +91,133 @@ def first_harmonic(grid: WakeGrid, inflow: np.ndarray, r_min: float = 0.0) -> di
     _, cx, cy = np.linalg.lstsq(basis * sw[:, None], lam.ravel() * sw, rcond=None)[0]
     mean = float(np.sum(lam * w[None, :]) / (lam.shape[0] * w.sum()))
     return {"mean": mean, "k_x": float(cx / mean), "k_y": float(cy / mean)}
+
+
+def disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, tip: np.ndarray,
+                n_r: int = 25, n_psi: int = 72, system=None) -> dict:
+    """The wake's time-averaged induced inflow over the disk, at points fixed in the hub frame.
+
+    Momentum theory (Glauert) and the vortex cylinder (Coleman, Feingold &
+    Stempin, NACA ARR L5E10, 1945; Castles & De Leeuw, NACA Report 1184,
+    1954) give the inflow of an actuator disk: the induced velocity of the
+    wake at fixed points of the disk, averaged over the blade passages (an
+    infinite number of blades). A blade's own stations see more: its own
+    bound vortex's trailers start on it (the lifting line's tip and root
+    loss), a share that falls as 1/N_b at a given thrust and, for a
+    circulation that ends abruptly, depends on the core of the trailers.
+    This is the comparable quantity: the velocity of every blade's vortex
+    system at the points (r_i, psi_m) of the cone of the blade's mean
+    height, r_i uniform over the blade's span (the root cut-out to the
+    tip, cell centres), averaged over the wake time steps of one blade
+    passage (the wake is periodic with it). ``system``: the segments to
+    use (a, b, gamma, rc of
+    :func:`~simulator.inflow.free_wake.geometry.vortex_system`) if not
+    those of ``tip``.
+
+    Returns
+    -------
+    dict
+        ``r``, ``psi`` (rad), ``inflow`` (n_psi, n_r) and the area mean and
+        gradients of :func:`first_harmonic`'s form (weights r dr):
+        ``mean``, ``k_x``, ``k_y``.
+    """
+    cut = float(grid.edges[0])
+    r = cut + (np.arange(n_r) + 0.5) * (1.0 - cut) / n_r
+    psi = np.arange(n_psi) * 2.0 * math.pi / n_psi
+    z = np.interp(r, grid.r, load.z.mean(axis=0))
+    pts = np.stack([r[None, :] * np.cos(psi)[:, None], r[None, :] * np.sin(psi)[:, None],
+                    np.broadcast_to(z, (n_psi, n_r))], axis=-1).reshape(-1, 3)
+    a, b, g, rc = vortex_system(grid, load, table, tip) if system is None else system
+    passage = grid.n_psi // grid.n_blades
+    lam = np.zeros(pts.shape[0])
+    out = np.zeros((pts.shape[0], 3))
+    for t in range(passage):
+        wake_velocity(pts, np.full(pts.shape[0], t, dtype=np.int64), a, b, g, rc, grid.offsets,
+                      out)
+        lam -= out[:, 2]
+    lam = (lam / passage).reshape(n_psi, n_r)
+    rr, pp = np.meshgrid(r, psi)
+    sw = np.sqrt(rr).ravel()
+    basis = np.stack([np.ones(rr.size), (rr * np.cos(pp)).ravel(), (rr * np.sin(pp)).ravel()], 1)
+    _, cx, cy = np.linalg.lstsq(basis * sw[:, None], lam.ravel() * sw, rcond=None)[0]
+    mean = float(np.sum(lam * r[None, :]) / (n_psi * r.sum()))
+    return {"r": r, "psi": psi, "inflow": lam, "mean": mean, "k_x": float(cx / mean),
+            "k_y": float(cy / mean)}
+
+
+def lattice_disk_inflow(grid: WakeGrid, load: Loading, table: np.ndarray, turns: float = 2.0
+                        ) -> dict:
+    """:func:`disk_inflow` of the rigid vortex lattice of the same loading: no roll-up.
+
+    Every trailer (dGamma/dr at every panel edge) and every shed segment
+    (dGamma/dpsi) kept over ``turns`` of wake age, convected rigidly as the
+    near wake (free stream and the blade's inflow at release): the
+    prescribed, undistorted wake of the distributed vorticity (the vortex
+    counterpart of the actuator disk's linear theory), against which the
+    rolled-up free wake's tip and inboard vortices can be judged.
+    """
+    lattice = dataclasses.replace(grid, n_near=round(turns * grid.n_psi), n_tip=1, n_far=0)
+    tip = rigid_tip_vortex(lattice, load, table, float(table.mean()))
+    a, b, g, rc = vortex_system(lattice, load, table, tip)
+    g = g.copy()
+    g[:, -3:] = 0.0  # the rolled-up tip and inboard vortices and their shed segment
+    return disk_inflow(lattice, load, table, tip, system=(a, b, g, rc))
+
+
+def peters_he_inflow(lift: np.ndarray, r: np.ndarray, dr: np.ndarray, mu_x: float,
+                     lambda_free: float, CT: float, n_out: int, harmonics: int = 4,
+                     max_degree: int = 5, revolutions: int = 12) -> np.ndarray:
+    """Peters-He's periodic inflow under a given periodic blade loading (the wake's loading).
+
+    The finite-state wake of Peters & He (*J. Aircraft* 32(2), 1995) marched
+    with RK4 at the loading's steps (the half steps take the mean of the
+    neighbouring steps) for ``revolutions`` revolutions from its steady
+    uniform-loading start, then blade 1's lambda_i recorded over one more.
+
+    Parameters
+    ----------
+    lift : (n_steps, n_b, n_a) array
+        dL/dr / (rho (Omega R)^2 R) of every blade at every step (blade b at
+        psi + 2 pi b / n_b).
+    r, dr : (n_a,) arrays
+        Stations r/R and their quadrature weights.
+    mu_x, lambda_free : float
+        Free stream in the hub frame, per Omega R.
+    CT : float
+        Thrust coefficient (the start).
+    n_out : int
+        Azimuths of the returned table (a divisor of n_steps).
+    harmonics, max_degree : int
+        M and P of the model.
+    revolutions : int
+
+    Returns
+    -------
+    (n_out, n_a) array
+        lambda_i of blade 1.
+    """
+    n, n_b = lift.shape[0], lift.shape[1]
+    model = make_inflow("peters-he", n_b, harmonics=harmonics, max_degree=max_degree)
+    x = model.initial_states(CT, mu_x, momentum_inflow(CT, mu_x, lambda_free)[1])
+    h = 2.0 * math.pi / n
+    spread = 2.0 * math.pi * np.arange(n_b) / n_b
+
+    def rate(x, j, half):
+        load = 0.5 * (lift[j % n] + lift[(j + 1) % n]) if half else lift[j % n]
+        psi = (j + 0.5 * half) * h + spread
+        return model.rates(x, load, r, psi, mu_x, lambda_free + model.mean_inflow(x), dr)
+
+    out = np.zeros((n_out, r.size))
+    stride = n // n_out
+    for j in range(n * (revolutions + 1)):
+        if j >= n * revolutions and j % stride == 0:
+            out[(j % n) // stride] = model.velocity(x, r, np.full(r.size, (j % n) * h))
+        k1 = rate(x, j, 0)
+        k2 = rate(x + 0.5 * h * k1, j, 1)
+        k3 = rate(x + 0.5 * h * k2, j, 1)
+        k4 = rate(x + h * k3, j + 1, 0)
+        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return out
 
 
 def landgrebe_tip_vortex(ages, CT: float, solidity: float, twist_deg: float, n_blades: int
