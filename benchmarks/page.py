@@ -16,6 +16,7 @@ Run: ``.venv/bin/python benchmarks/page.py [--evaluations 10000] [--runs 5] [--s
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -90,13 +91,21 @@ def serve(db: str) -> tuple[subprocess.Popen, str]:
     raise RuntimeError("the api did not start")
 
 
-def first_render(base: str, study: int) -> tuple[float, str]:
+BREAKDOWN = """JSON.stringify(performance.getEntriesByType('resource').map(r => [
+  r.name.replace(location.origin, ''), Math.round(r.startTime), Math.round(r.responseStart),
+  Math.round(r.responseEnd), r.encodedBodySize]))"""
+
+
+def first_render(base: str, study: int) -> tuple[float, str, list]:
+    """Milliseconds to first render, the plot's caption and the resource timings
+    (path, start, first byte, end in ms from navigation start, bytes)."""
     with Browser() as browser:
         tab = browser.open(f"{base}/#study={study}")
         tab.wait("document.body && document.body.dataset.ready === '1'", 120)
         ms = tab.evaluate("performance.getEntriesByName('rotoropt:first-render')[0].startTime")
         caption = tab.evaluate("document.getElementById('plot-caption').textContent")
-    return float(ms), caption
+        resources = json.loads(tab.evaluate(BREAKDOWN))
+    return float(ms), caption, resources
 
 
 def heap(tab) -> float:
@@ -144,19 +153,26 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--evaluations", type=int, default=10_000)
     parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--breakdown", action="store_true",
+                        help="print each run's resource timings")
+    parser.add_argument("--store", help="a store file to keep: filled when missing, "
+                        "reused (its newest study) when it exists")
     parser.add_argument("--soak-s", type=float, default=0.0)
     parser.add_argument("--soak-refresh-ms", type=int, default=100)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        db = str(Path(tmp) / "store.db")
+        db = args.store or str(Path(tmp) / "store.db")
+        reuse = Path(db).exists()
         store = Store(db)
-        study = fill(store, args.evaluations)
+        study = store.list_studies(1, 0)[0][0].id if reuse else fill(store, args.evaluations)
         proc, base = serve(db)
+        load = os.getloadavg()
         try:
-            renders, caption = [], ""
+            renders, caption, breakdown = [], "", []
             for _ in range(args.runs):
-                ms, caption = first_render(base, study)
+                ms, caption, resources = first_render(base, study)
                 renders.append(ms)
+                breakdown.append(resources)
             finished = []
             for _ in range(args.runs):
                 t = time.perf_counter()
@@ -167,9 +183,12 @@ def main() -> None:
                 "first_render_ms": {"median": statistics.median(renders), "min": min(renders),
                                     "max": max(renders), "runs": renders},
                 "plot": caption,
+                "load": {"before": load, "after": os.getloadavg()},
                 "finished_ms": {"median": statistics.median(finished), "min": min(finished),
                                 "max": max(finished)},
             }
+            if args.breakdown:
+                out["resources"] = breakdown
             if args.soak_s > 0:
                 out["soak"] = soak(store, base, study, args.soak_s, args.soak_refresh_ms)
         finally:

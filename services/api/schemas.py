@@ -164,37 +164,35 @@ class Metrics(BaseModel):
     studies_active: int
 
 
-class EvaluationRow(BaseModel):
-    """An evaluation as the status page plots and lists it: no design, no full result.
+class EvaluationColumns(BaseModel):
+    """Evaluations as the status page plots and lists them, one list per field.
 
-    ``role`` is the step of the study it belongs to (``ego``, ``baseline``,
-    ``sweep``; None for a single analysis), ``w_alpha`` the active-control
-    weight of a controlled rotor evaluation (None: uncontrolled), ``feasible``
-    whether it converged with finite objectives and every constraint g <= 0.
+    Entry ``i`` of every list (and of every list of ``objectives``) belongs
+    to the evaluation ``id[i]``: no design, no full result. ``phase`` indexes
+    ``roles``, the step of the study each phase belongs to (``ego``,
+    ``baseline``, ``sweep``; an evaluation of a phase past the list, a single
+    analysis, has none); ``w_alpha`` is the active-control weight of a
+    controlled rotor evaluation (None: uncontrolled), ``feasible`` whether it
+    converged with finite objectives and every constraint g <= 0; the
+    objectives of an evaluation without a result (``converged`` None) are None.
     """
 
-    id: int
-    state: EvaluationState
-    phase: int
-    role: str | None
-    batch: int
-    attempts: int
-    objectives: dict[str, float | None] | None
-    converged: bool | None
-    feasible: bool | None
-    w_alpha: float | None
-    reason: str | None
-    wall_s: float | None
-
-
-class EvaluationRows(BaseModel):
-    """A page of :class:`EvaluationRow`; ``cursor`` continues a listing in finishing order."""
-
-    items: list[EvaluationRow]
     total: int
     cursor: str | None = Field(
         None, description="pass as `after` for the evaluations that finished after these"
     )
+    roles: list[str]
+    id: list[int]
+    state: list[EvaluationState]
+    phase: list[int]
+    batch: list[int]
+    attempts: list[int]
+    converged: list[bool | None]
+    feasible: list[bool | None]
+    reason: list[str | None]
+    wall_s: list[float | None]
+    w_alpha: list[float | None]
+    objectives: dict[str, list[float | None]]
 
 
 class VariableBar(BaseModel):

@@ -30,26 +30,38 @@ def _study(store, n=6, finished=4):
     return study, rows
 
 
+def _rows(page):
+    """The rows of a columnar answer, one dict per evaluation."""
+    fields = [k for k, v in page.items() if isinstance(v, list) and k != "roles"]
+    assert all(len(page[k]) == len(page["id"]) for k in fields)
+    assert all(len(v) == len(page["id"]) for v in page["objectives"].values())
+    return [{**{k: page[k][i] for k in fields},
+             "objectives": {n: v[i] for n, v in page["objectives"].items()}}
+            for i in range(len(page["id"]))]
+
+
 def test_finished_rows_come_incrementally_from_a_cursor(client, store):
     study, rows = _study(store)
     first = client.get(f"/studies/{study}/finished").json()
-    assert first["total"] == 4 and [r["id"] for r in first["items"]] == [e.id for e in rows[:4]]
-    row = first["items"][0]
+    assert first["total"] == 4 and first["id"] == [e.id for e in rows[:4]]
+    assert set(first) == {"total", "cursor", "roles", "id", "state", "phase", "batch", "attempts",
+                          "converged", "feasible", "reason", "wall_s", "w_alpha", "objectives"}
+    assert first["roles"] == ["ego"]
+    row = _rows(first)[0]
     assert row["objectives"] == {"f1": pytest.approx(0.1), "f2": 1.0}
-    assert row["feasible"] is True and first["items"][1]["feasible"] is False  # g = 0.5
-    assert set(row) == {"id", "state", "phase", "role", "batch", "attempts", "objectives",
-                        "converged", "feasible", "w_alpha", "reason", "wall_s"}
+    assert row["feasible"] is True and first["feasible"][1] is False  # g = 0.5
+    assert row["phase"] == 0 and row["w_alpha"] is None and row["converged"] is True
     none = client.get(f"/studies/{study}/finished", params={"after": first["cursor"]}).json()
-    assert none["items"] == [] and none["cursor"] == first["cursor"]
+    assert none["id"] == [] and none["objectives"] == {"f1": [], "f2": []}
+    assert none["cursor"] == first["cursor"]
     store.finish([Outcome(rows[5].id, EvaluationState.FAILED, None, "<script>boom</script>")])
     later = client.get(f"/studies/{study}/finished", params={"after": first["cursor"]}).json()
-    assert [(r["id"], r["state"], r["reason"]) for r in later["items"]] == [
-        (rows[5].id, "failed", "<script>boom</script>")]
+    assert [(r["id"], r["state"], r["reason"], r["objectives"]) for r in _rows(later)] == [
+        (rows[5].id, "failed", "<script>boom</script>", {"f1": None, "f2": None})]
     assert later["total"] == 5
     paged = client.get(f"/studies/{study}/finished", params={"limit": 2}).json()
     rest = client.get(f"/studies/{study}/finished", params={"after": paged["cursor"]}).json()
-    assert [r["id"] for r in paged["items"] + rest["items"]] == [
-        r["id"] for r in first["items"] + later["items"]]
+    assert paged["id"] + rest["id"] == first["id"] + later["id"]
 
 
 @pytest.mark.parametrize("after", ["yesterday", "2026-13-01T00:00:00_3", "2026-01-01T00:00:00"])
@@ -63,8 +75,9 @@ def test_a_bad_cursor_is_a_422_naming_it(client, store, after):
 def test_latest_rows_are_the_newest_in_any_state(client, store):
     study, rows = _study(store)
     latest = client.get(f"/studies/{study}/latest", params={"limit": 3}).json()
-    assert [r["id"] for r in latest["items"]] == [rows[5].id, rows[4].id, rows[3].id]
-    assert latest["items"][0]["state"] == "pending" and latest["items"][0]["objectives"] is None
+    assert latest["id"] == [rows[5].id, rows[4].id, rows[3].id]
+    assert latest["state"][0] == "pending" and latest["converged"][0] is None
+    assert latest["objectives"]["f1"][0] is None and latest["objectives"]["f1"][2] is not None
     assert latest["total"] == 6
     assert client.get("/studies/999/latest").status_code == 404
 

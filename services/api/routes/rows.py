@@ -21,7 +21,7 @@ from fastapi.exceptions import RequestValidationError
 from sqlalchemy import String, and_, func, or_, select, type_coerce
 
 from services.api.deps import LargeRead, StoreDep, StudyDep
-from services.api.schemas import EvaluationRows
+from services.api.schemas import EvaluationColumns
 from services.states import EvaluationState
 from services.store import Evaluation
 from services.studies.phases import plan
@@ -42,6 +42,7 @@ _COLUMNS = (
     Evaluation.reason,
     Evaluation.wall_s,
 )
+_FIELDS = ("id", "state", "phase", "batch", "attempts", "converged", "feasible", "reason", "wall_s")
 _CONTROL = (
     Evaluation.options["control"]["mode"].as_string(),
     func.coalesce(
@@ -78,32 +79,32 @@ def _parse_cursor(text: str) -> tuple[datetime, int]:
 
 
 def _answer(spec: StudySpec, rows, total: int | None, cursor: str | None) -> Response:
-    """The rows as the JSON of :class:`EvaluationRows`, built straight from the columns."""
-    names, roles = spec.objective_names(), [p.role for p in plan(spec)]
-    n, k, controlled = len(_COLUMNS), len(names), _controlled(spec)
-    items = []
-    for r in rows:
-        evaluation_id, state, phase, batch, attempts, converged, feasible, reason, wall_s = r[:n]
-        control = r[n + k] if controlled else None
-        items.append({
-            "id": evaluation_id,
-            "state": state,
-            "phase": phase,
-            "role": roles[phase] if phase < len(roles) else None,
-            "batch": batch,
-            "attempts": attempts,
-            "objectives": None if converged is None else dict(zip(names, r[n:n + k], strict=True)),
-            "converged": converged,
-            "feasible": feasible,
-            "w_alpha": r[n + k + 1] if control is not None else None,
-            "reason": reason,
-            "wall_s": wall_s,
-        })
-    body = {"items": items, "total": int(total or 0), "cursor": cursor}
+    """The rows as the JSON of :class:`EvaluationColumns`: one list per field.
+
+    One list of 10,000 numbers is encoded and parsed in a fraction of the time
+    of 10,000 objects with the same fields (the names are not repeated, and the
+    client builds no object it does not need).
+    """
+    names = spec.objective_names()
+    n, k = len(_COLUMNS), len(names)
+    columns = list(zip(*rows, strict=True)) if rows else [()] * (n + k + 2)
+    fields = dict(zip(_FIELDS, columns[:n], strict=True))
+    if _controlled(spec):
+        mode, w_alpha = columns[n + k], columns[n + k + 1]
+        fields["w_alpha"] = [None if m is None else w for m, w in zip(mode, w_alpha, strict=True)]
+    else:
+        fields["w_alpha"] = [None] * len(rows)
+    body = {
+        "total": int(total or 0),
+        "cursor": cursor,
+        "roles": [p.role for p in plan(spec)],
+        **fields,
+        "objectives": dict(zip(names, columns[n:n + k], strict=True)),
+    }
     return Response(json.dumps(body, separators=(",", ":")), media_type="application/json")
 
 
-@router.get("/{study_id}/finished", response_model=EvaluationRows, responses={404: {}, 503: {}})
+@router.get("/{study_id}/finished", response_model=EvaluationColumns, responses={404: {}, 503: {}})
 def finished_rows(
     study: StudyDep,
     store: StoreDep,
@@ -136,7 +137,7 @@ def finished_rows(
     return _answer(spec, rows, total, cursor)
 
 
-@router.get("/{study_id}/latest", response_model=EvaluationRows, responses={404: {}, 503: {}})
+@router.get("/{study_id}/latest", response_model=EvaluationColumns, responses={404: {}, 503: {}})
 def latest_rows(
     study: StudyDep,
     store: StoreDep,
@@ -146,8 +147,10 @@ def latest_rows(
     """The study's ``limit`` newest evaluations in any state, newest first."""
     spec = StudySpec.model_validate(study.spec)
     where = Evaluation.study_id == study.id
-    query = select(*_columns(spec)).where(where)
+    # the ids first, from the index alone: only the rows asked for are read from the table
+    newest = select(Evaluation.id).where(where).order_by(Evaluation.id.desc()).limit(limit)
+    query = select(*_columns(spec)).where(Evaluation.id.in_(newest)).order_by(Evaluation.id.desc())
     with store.read() as session:
-        rows = session.execute(query.order_by(Evaluation.id.desc()).limit(limit)).all()
+        rows = session.execute(query).all()
         total = session.scalar(select(func.count(Evaluation.id)).where(where))
     return _answer(spec, rows, total, None)

@@ -81,6 +81,27 @@ function selectStudy(id) {
   renderPanel(document.getElementById("panel"), state.entries, closeDesign);
 }
 
+// The rows of an answer of /finished or /latest, which come as one list per
+// field (GET /studies/{id}/finished): one object per evaluation.
+function rowsOf(page) {
+  const names = Object.keys(page.objectives);
+  const rows = new Array(page.id.length);
+  for (let i = 0; i < rows.length; i++) {
+    let objectives = null;
+    if (page.converged[i] !== null) {
+      objectives = {};
+      for (const n of names) objectives[n] = page.objectives[n][i];
+    }
+    const phase = page.phase[i];
+    rows[i] = {
+      id: page.id[i], state: page.state[i], phase, role: page.roles[phase] ?? null,
+      batch: page.batch[i], attempts: page.attempts[i], objectives, converged: page.converged[i],
+      feasible: page.feasible[i], w_alpha: page.w_alpha[i], reason: page.reason[i], wall_s: page.wall_s[i],
+    };
+  }
+  return rows;
+}
+
 // The evaluations finished since the cursor; all of them again if the rows
 // held do not add up to the total of the same answer.
 async function fetchFinished(id) {
@@ -90,10 +111,10 @@ async function fetchFinished(id) {
       const after = state.cursor ? "&after=" + encodeURIComponent(state.cursor) : "";
       const page = await getJSON(`/studies/${id}/finished?limit=20000${after}`);
       if (id !== state.selected) return;
-      for (const row of page.items) state.rows.set(row.id, row);
+      for (const row of rowsOf(page)) state.rows.set(row.id, row);
       state.cursor = page.cursor;
       total = page.total;
-      if (page.items.length < 20000) break;
+      if (page.id.length < 20000) break;
     }
     if (state.rows.size === total) return;
     state.rows = new Map();
@@ -427,7 +448,7 @@ async function refresh() {
         : getJSON(`/studies/${study.id}/latest?limit=${LATEST}`),
     ]);
     if (study.id !== state.selected) return;
-    state.latest = latest.items;
+    state.latest = rowsOf(latest);
     state.signature = sig;
     renderStudy();
     await refreshOpen();
