@@ -16,6 +16,8 @@ The ``Host`` check against DNS rebinding is Starlette's ``TrustedHostMiddleware`
 import json
 from urllib.parse import urlsplit
 
+from services.api.routes.page import INLINE_SCRIPTS
+
 WRITES = {"POST", "PUT", "PATCH", "DELETE"}
 SECURITY_HEADERS = [
     (b"x-content-type-options", b"nosniff"),
@@ -23,10 +25,13 @@ SECURITY_HEADERS = [
     (b"referrer-policy", b"no-referrer"),
     (b"cross-origin-opener-policy", b"same-origin"),
 ]
-#: The status page: its own scripts only. The API's ``/docs`` page starts Swagger UI
-#: with an inline script (its assets are served by this server, never by a CDN).
+#: The status page: its own scripts only (its files, and its one inline script by
+#: hash). The API's ``/docs`` page starts Swagger UI with an inline script (its
+#: assets are served by this server, never by a CDN).
 PAGE_POLICY = (
-    b"default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    b"default-src 'self'; script-src 'self'"
+    + b"".join(b" '%s'" % h.encode() for h in INLINE_SCRIPTS)
+    + b"; style-src 'self' 'unsafe-inline'; "
     b"img-src 'self' data:; frame-ancestors 'none'; form-action 'none'"
 )
 DOCS_POLICY = (

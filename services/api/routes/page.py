@@ -11,16 +11,26 @@ list, then, when the selected study moved, the evaluations finished since
 its cursor (``/studies/{id}/finished?after=``) and the newest rows.
 """
 
+import base64
+import hashlib
+import re
 from pathlib import Path
 
 from fastapi import APIRouter
 from fastapi.responses import HTMLResponse
 
 STATIC = Path(__file__).parents[1] / "static"
+PAGE = (STATIC / "index.html").read_text()
+#: The page's inline script (it asks for the first answers before the modules
+#: arrive) as the content security policy names it: its SHA-256, base64.
+INLINE_SCRIPTS = tuple(
+    "sha256-" + base64.b64encode(hashlib.sha256(text.encode()).digest()).decode()
+    for text in re.findall(r"<script>(.*?)</script>", PAGE, re.S)
+)
 
 router = APIRouter(include_in_schema=False)
 
 
 @router.get("/", response_class=HTMLResponse)
 def status_page() -> HTMLResponse:
-    return HTMLResponse((STATIC / "index.html").read_text())
+    return HTMLResponse(PAGE)

@@ -131,7 +131,7 @@ def finished_rows(
         .limit(limit)
     )
     with store.read() as session:
-        rows = session.execute(query).all()
+        rows = session.connection().execute(query).all()  # Core rows: no ORM loading
         total = session.scalar(total_query)
         cursor = _cursor(session, rows[-1][0], after) if rows else after
     return _answer(spec, rows, total, cursor)
@@ -151,6 +151,6 @@ def latest_rows(
     newest = select(Evaluation.id).where(where).order_by(Evaluation.id.desc()).limit(limit)
     query = select(*_columns(spec)).where(Evaluation.id.in_(newest)).order_by(Evaluation.id.desc())
     with store.read() as session:
-        rows = session.execute(query).all()
+        rows = session.connection().execute(query).all()
         total = session.scalar(select(func.count(Evaluation.id)).where(where))
     return _answer(spec, rows, total, None)

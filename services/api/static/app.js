@@ -5,8 +5,8 @@
 // the last cursor (GET /studies/{id}/finished?after=) and the newest rows.
 // Every value is inserted as text (dom.js), never as HTML.
 
-import {COLORS, axes, dot, extent, legend, prepare, ring, scale} from "./charts.js";
-import {el, fixed, fmt, getJSON, isNumber, pct, setText, syncRows} from "./dom.js";
+import {COLORS, axes, discs, dot, extent, legend, prepare, ring, scale} from "./charts.js";
+import {el, fixed, fmt, forgetEarly, getJSON, isNumber, pct, setText, syncRows} from "./dom.js";
 import {renderPanel} from "./panel.js";
 
 const params = new URLSearchParams(location.search);
@@ -174,9 +174,9 @@ function drawPlot() {
     ctx.stroke();
     ctx.setLineDash([]);
   }
-  // One path per kind of marker: thousands of points in three fills.
+  // The infeasible designs as one path of crosses, the others as discs drawn as pixels.
   const plotted = [];
-  const crosses = new Path2D(), dots = new Path2D(), controlled = new Path2D();
+  const crosses = new Path2D(), dots = [], controlled = [];
   for (const [px, py, r] of pts) {
     const sx = x(px), sy = y(py);
     plotted.push([sx, sy, r.id]);
@@ -184,17 +184,12 @@ function drawPlot() {
       crosses.moveTo(sx - 3, sy - 3); crosses.lineTo(sx + 3, sy + 3);
       crosses.moveTo(sx - 3, sy + 3); crosses.lineTo(sx + 3, sy - 3);
     } else {
-      const path = r.w_alpha === null ? dots : controlled;
-      path.moveTo(sx + 3, sy);
-      path.arc(sx, sy, 3, 0, 2 * Math.PI);
+      (r.w_alpha === null ? dots : controlled).push([sx, sy]);
     }
   }
   ctx.strokeStyle = COLORS.infeasible;
   ctx.stroke(crosses);
-  ctx.fillStyle = COLORS.point;
-  ctx.fill(dots);
-  ctx.fillStyle = COLORS.controlled;
-  ctx.fill(controlled);
+  discs(ctx, W, H, 3, [[COLORS.point, dots], [COLORS.controlled, controlled]]);
   ctx.fillStyle = COLORS.pareto;
   ctx.strokeStyle = COLORS.pareto;
   ctx.lineWidth = 2;
@@ -474,6 +469,7 @@ async function tick() {
   } catch (err) {
     setText("health", "error: " + err.message);
   } finally {
+    forgetEarly();
     running = false;
     document.body.dataset.refreshes = String(Number(document.body.dataset.refreshes || 0) + 1);
   }

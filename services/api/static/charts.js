@@ -117,6 +117,68 @@ export function dot(ctx, x, y, r) {
   ctx.fill();
 }
 
+// Filled discs of radius r (CSS pixels) at many points, drawn as pixels: groups
+// [[color "#rrggbb", [[x, y], ...]], ...], each group drawn over the ones
+// before. A path of 10,000 arcs takes Chromium's software canvas some 50 ms to
+// fill; the same discs as one image of their coverage (4 x 4 samples a pixel,
+// union of overlapping discs, centres on the nearest device pixel corner)
+// take a few milliseconds.
+const SAMPLES = 4;
+const LITTLE_ENDIAN = new Uint8Array(new Uint32Array([1]).buffer)[0] === 1;
+let scratch = null;  // the canvas each group's image is put on, reused
+
+// [offset from the centre pixel, coverage] of the pixels a disc of radius r covers.
+function discMask(r, w) {
+  const n = Math.ceil(r), offsets = [], cover = [];
+  for (let j = -n; j < n; j++) {
+    for (let i = -n; i < n; i++) {
+      let inside = 0;
+      for (let v = 0; v < SAMPLES; v++) {
+        for (let u = 0; u < SAMPLES; u++) {
+          const x = i + (u + 0.5) / SAMPLES, y = j + (v + 0.5) / SAMPLES;
+          if (x * x + y * y <= r * r) inside++;
+        }
+      }
+      if (inside) { offsets.push(j * w + i); cover.push(inside / (SAMPLES * SAMPLES)); }
+    }
+  }
+  return {offsets, cover, reach: n};
+}
+
+export function discs(ctx, W, H, r, groups) {
+  const w = ctx.canvas.width, h = ctx.canvas.height, ratio = w / W;
+  if (!scratch || scratch.width !== w || scratch.height !== h) {
+    scratch = document.createElement("canvas");
+    scratch.width = w;
+    scratch.height = h;
+  }
+  const {offsets, cover, reach} = discMask(r * ratio, w);
+  const covered = new Float32Array(w * h);
+  for (const [color, points] of groups) {
+    if (!points.length) continue;
+    covered.fill(0);
+    for (const [x, y] of points) {
+      const cx = Math.round(x * ratio), cy = Math.round(y * ratio);
+      if (!(cx >= reach && cy >= reach && cx <= w - reach && cy <= h - reach)) continue;
+      const at = cy * w + cx;
+      for (let k = 0; k < offsets.length; k++) {
+        const i = at + offsets[k], c = covered[i];
+        covered[i] = c + cover[k] - c * cover[k];
+      }
+    }
+    // the image's RGBA bytes written four at a time, as 32-bit words of this machine's order
+    const [red, green, blue] = [1, 3, 5].map(k => parseInt(color.slice(k, k + 2), 16));
+    const base = LITTLE_ENDIAN ? (blue << 16) | (green << 8) | red : (red << 24) | (green << 16) | (blue << 8);
+    const shift = LITTLE_ENDIAN ? 24 : 0;
+    const image = new ImageData(w, h), pixels = new Uint32Array(image.data.buffer);
+    for (let i = 0; i < pixels.length; i++) {
+      if (covered[i] > 0) pixels[i] = (base | (Math.round(255 * covered[i]) << shift)) >>> 0;
+    }
+    scratch.getContext("2d").putImageData(image, 0, 0);
+    ctx.drawImage(scratch, 0, 0, W, H);
+  }
+}
+
 export function ring(ctx, x, y, r, color, width = 2.5) {
   ctx.strokeStyle = color;
   ctx.lineWidth = width;

@@ -15,8 +15,18 @@ export function setText(id, text) {
   if (node.textContent !== value) node.textContent = value;
 }
 
+// Answers asked for by index.html before the modules ran, by URL; each taken once.
+const early = window.rotoroptEarly || new Map();
+
+// The answers asked for early and not taken are dropped (a later read asks again).
+export function forgetEarly() {
+  early.clear();
+}
+
 export async function getJSON(url) {
-  const response = await fetch(url, {headers: {Accept: "application/json"}});
+  const asked = early.get(url);
+  early.delete(url);
+  const response = await (asked || fetch(url, {headers: {Accept: "application/json"}}));
   if (!response.ok) throw new Error(url + ": HTTP " + response.status);
   return response.json();
 }
