@@ -5,13 +5,19 @@
   of the page, read in headless Chromium), for a rotor study of
   ``--evaluations`` stored evaluations, each a copy of a real simulator result
   (the baseline blade's, with the objectives spread), one fresh browser per run;
+- ``server_cpu_ms``, ``browser_cpu_ms``: the CPU time the API server and the
+  browser (all its processes) used from navigation start until the page said
+  it was ready (Linux ``/proc``): what a load costs, whatever the machine's load;
+- ``resources`` (``--breakdown``): each run's requests, as the browser's
+  resource timings (path, start, first byte, end, ms from navigation start; bytes);
 - ``finished_ms``: ``GET /studies/{id}/finished`` (all rows) from the same server;
 - ``soak``: with ``--soak-s`` > 0, the page refreshing every ``--soak-refresh-ms``
   while one evaluation finishes per second, then as long again with nothing new:
   the JS heap after a forced garbage collection at the start, the end of
   arrivals and the end.
 
-Run: ``.venv/bin/python benchmarks/page.py [--evaluations 10000] [--runs 5] [--soak-s 120]``
+Run: ``.venv/bin/python benchmarks/page.py [--evaluations 10000] [--runs 5] [--breakdown]
+[--store FILE] [--soak-s 120]``
 """
 
 import argparse
@@ -96,16 +102,57 @@ BREAKDOWN = """JSON.stringify(performance.getEntriesByType('resource').map(r => 
   Math.round(r.responseEnd), r.encodedBodySize]))"""
 
 
-def first_render(base: str, study: int) -> tuple[float, str, list]:
-    """Milliseconds to first render, the plot's caption and the resource timings
-    (path, start, first byte, end in ms from navigation start, bytes)."""
+def cpu_s(pids: list[int]) -> float:
+    """CPU time (user and system) the processes ``pids`` have used so far, s (Linux)."""
+    total = 0
+    for pid in pids:
+        try:
+            fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+        except OSError:  # it ended
+            continue
+        total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+def tree(pid: int) -> list[int]:
+    """``pid`` and its descendants (Linux)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rpartition(")")[2].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    out, todo = [], [pid]
+    while todo:
+        out.append(todo.pop())
+        todo.extend(children.get(out[-1], []))
+    return out
+
+
+def first_render(base: str, study: int, server: int) -> dict:
+    """One load of the page in a fresh browser: ms to first render, the plot's caption, the
+    resource timings (path, start, first byte, end in ms from navigation start, bytes)
+    and the CPU time the server (pid ``server``) and the browser used meanwhile, ms."""
     with Browser() as browser:
+        time.sleep(0.5)  # the browser's own start-up, before the clocks start
+        pids = tree(browser.proc.pid)
+        before = cpu_s([server]), cpu_s(pids)
         tab = browser.open(f"{base}/#study={study}")
         tab.wait("document.body && document.body.dataset.ready === '1'", 120)
+        pids = sorted(set(pids) | set(tree(browser.proc.pid)))
+        after = cpu_s([server]), cpu_s(pids)
         ms = tab.evaluate("performance.getEntriesByName('rotoropt:first-render')[0].startTime")
         caption = tab.evaluate("document.getElementById('plot-caption').textContent")
         resources = json.loads(tab.evaluate(BREAKDOWN))
-    return float(ms), caption, resources
+    return {"ms": float(ms), "caption": caption, "resources": resources,
+            "server_cpu_ms": 1e3 * (after[0] - before[0]),
+            "browser_cpu_ms": 1e3 * (after[1] - before[1])}
+
+
+def summary(values: list[float]) -> dict:
+    return {"median": statistics.median(values), "min": min(values), "max": max(values),
+            "runs": values}
 
 
 def heap(tab) -> float:
@@ -168,11 +215,7 @@ def main() -> None:
         proc, base = serve(db)
         load = os.getloadavg()
         try:
-            renders, caption, breakdown = [], "", []
-            for _ in range(args.runs):
-                ms, caption, resources = first_render(base, study)
-                renders.append(ms)
-                breakdown.append(resources)
+            loads = [first_render(base, study, proc.pid) for _ in range(args.runs)]
             finished = []
             for _ in range(args.runs):
                 t = time.perf_counter()
@@ -180,15 +223,16 @@ def main() -> None:
                 finished.append(1e3 * (time.perf_counter() - t))
             out = {
                 "evaluations": args.evaluations,
-                "first_render_ms": {"median": statistics.median(renders), "min": min(renders),
-                                    "max": max(renders), "runs": renders},
-                "plot": caption,
+                "first_render_ms": summary([r["ms"] for r in loads]),
+                "server_cpu_ms": summary([r["server_cpu_ms"] for r in loads]),
+                "browser_cpu_ms": summary([r["browser_cpu_ms"] for r in loads]),
+                "plot": loads[-1]["caption"],
                 "load": {"before": load, "after": os.getloadavg()},
                 "finished_ms": {"median": statistics.median(finished), "min": min(finished),
                                 "max": max(finished)},
             }
             if args.breakdown:
-                out["resources"] = breakdown
+                out["resources"] = [r["resources"] for r in loads]
             if args.soak_s > 0:
                 out["soak"] = soak(store, base, study, args.soak_s, args.soak_refresh_ms)
         finally:

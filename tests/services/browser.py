@@ -20,6 +20,15 @@ import tempfile
 import time
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+#: Headless, and without the browser's own user interface pages (the omnibox
+#: popup and the other "top chrome" WebUI, which headless Chromium otherwise
+#: loads in renderers of their own while the page under test loads).
+ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+    "--hide-scrollbars", "--no-first-run", "--remote-debugging-pipe",
+    "--disable-features=WebUIOmniboxPopup,WebUIOmniboxFullPopup,WebUIOmniboxAimPopup,"
+    "PreloadTopChromeWebUI",
+]
 
 
 class BrowserError(RuntimeError):
@@ -49,11 +58,8 @@ class Browser:
         self._in, from_chrome = os.pipe()
         # above 9, so that the redirections to 3 and 4 cannot overwrite them (bash: any fd)
         to_chrome, from_chrome = (_above_four(fd) for fd in (to_chrome, from_chrome))
-        args = [
-            "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-            "--hide-scrollbars", "--no-first-run", "--remote-debugging-pipe",
-            f"--window-size={size[0]},{size[1]}", f"--user-data-dir={self.profile}", "about:blank",
-        ]
+        args = [*ARGS, f"--window-size={size[0]},{size[1]}", f"--user-data-dir={self.profile}",
+                "about:blank"]
         self.proc = subprocess.Popen(
             ["/bin/bash", "-c", f'exec "$0" "$@" 3<&{to_chrome} 4>&{from_chrome}', CHROMIUM, *args],
             pass_fds=(to_chrome, from_chrome),
