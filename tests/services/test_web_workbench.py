@@ -268,6 +268,10 @@ def test_everything_is_escaped_and_nothing_leaves_the_server(site, page):
     assert tab.evaluate("document.querySelectorAll('img, iframe, object, embed').length") == 0
     requests = tab.requests()
     assert requests and all(u.startswith(site["base"] + "/") for u in requests), requests
+    # the inline script that asks for the first answers ran (the policy names its hash), and
+    # the page took its answers instead of asking again: the rows were asked for once
+    assert tab.evaluate("window.rotoroptEarly instanceof Map")
+    assert len([u for u in requests if "/finished" in u and "after=" not in u]) == 1, requests
     static = ROOT / "services" / "api" / "static"
     for f in static.iterdir():
         assert "://" not in f.read_text(), f"{f.name} names an external resource"
