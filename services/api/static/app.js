@@ -184,7 +184,7 @@ function drawPlot() {
       crosses.moveTo(sx - 3, sy - 3); crosses.lineTo(sx + 3, sy + 3);
       crosses.moveTo(sx - 3, sy + 3); crosses.lineTo(sx + 3, sy - 3);
     } else {
-      (r.w_alpha === null ? dots : controlled).push([sx, sy]);
+      (r.w_alpha === null ? dots : controlled).push(sx, sy);
     }
   }
   ctx.strokeStyle = COLORS.infeasible;

@@ -118,16 +118,17 @@ export function dot(ctx, x, y, r) {
 }
 
 // Filled discs of radius r (CSS pixels) at many points, drawn as pixels: groups
-// [[color "#rrggbb", [[x, y], ...]], ...], each group drawn over the ones
-// before. A path of 10,000 arcs takes Chromium's software canvas some 50 ms to
-// fill; the same discs as one image of their coverage (4 x 4 samples a pixel,
-// union of overlapping discs, centres on the nearest device pixel corner)
-// take a few milliseconds.
+// [[color "#rrggbb", [x0, y0, x1, y1, ...]], ...], each group drawn over the
+// ones before. A path of 10,000 arcs takes Chromium's software canvas some
+// 50 ms to fill; the same discs as one image of their coverage (4 x 4 samples
+// a pixel, union of overlapping discs, centres on the nearest device pixel
+// corner) take a few milliseconds.
 const SAMPLES = 4;
 const LITTLE_ENDIAN = new Uint8Array(new Uint32Array([1]).buffer)[0] === 1;
 let scratch = null;  // the canvas each group's image is put on, reused
 
-// [offset from the centre pixel, coverage] of the pixels a disc of radius r covers.
+// The pixels a disc of radius r covers: offsets from its centre pixel in an image
+// w pixels wide, and their coverage.
 function discMask(r, w) {
   const n = Math.ceil(r), offsets = [], cover = [];
   for (let j = -n; j < n; j++) {
@@ -157,8 +158,8 @@ export function discs(ctx, W, H, r, groups) {
   for (const [color, points] of groups) {
     if (!points.length) continue;
     covered.fill(0);
-    for (const [x, y] of points) {
-      const cx = Math.round(x * ratio), cy = Math.round(y * ratio);
+    for (let p = 0; p < points.length; p += 2) {
+      const cx = Math.round(points[p] * ratio), cy = Math.round(points[p + 1] * ratio);
       if (!(cx >= reach && cy >= reach && cx <= w - reach && cy <= h - reach)) continue;
       const at = cy * w + cx;
       for (let k = 0; k < offsets.length; k++) {
