@@ -4,7 +4,10 @@
   every stored evaluation on the plot (``performance.mark("rotoropt:first-render")``
   of the page, read in headless Chromium), for a rotor study of
   ``--evaluations`` stored evaluations, each a copy of a real simulator result
-  (the baseline blade's, with the objectives spread), one fresh browser per run;
+  (the baseline blade's, with the objectives spread), one fresh browser per run,
+  opened once it has started up (its processes idle: a fresh headless Chromium
+  loads its own interface pages for a few seconds, which a user's running
+  browser did long before);
 - ``server_cpu_ms``, ``browser_cpu_ms``: the CPU time the API server and the
   browser (all its processes) used from navigation start until the page said
   it was ready (Linux ``/proc``): what a load costs, whatever the machine's load;
@@ -130,12 +133,25 @@ def tree(pid: int) -> list[int]:
     return out
 
 
+def settle(pid: int, idle_s: float = 0.25, busy: float = 0.1, limit_s: float = 15.0) -> None:
+    """Wait until the browser ``pid`` has started up: its processes use less than ``busy``
+    of a core over ``idle_s`` (at most ``limit_s``). A fresh headless Chromium loads its own
+    user interface pages for a few seconds after it starts; a user's running browser
+    has done so long before a page is opened."""
+    deadline = time.monotonic() + limit_s
+    while time.monotonic() < deadline:
+        before = cpu_s(tree(pid))
+        time.sleep(idle_s)
+        if cpu_s(tree(pid)) - before < busy * idle_s:
+            return
+
+
 def first_render(base: str, study: int, server: int) -> dict:
     """One load of the page in a fresh browser: ms to first render, the plot's caption, the
     resource timings (path, start, first byte, end in ms from navigation start, bytes)
     and the CPU time the server (pid ``server``) and the browser used meanwhile, ms."""
     with Browser() as browser:
-        time.sleep(0.5)  # the browser's own start-up, before the clocks start
+        settle(browser.proc.pid)  # the browser's own start-up, before the clocks start
         pids = tree(browser.proc.pid)
         before = cpu_s([server]), cpu_s(pids)
         tab = browser.open(f"{base}/#study={study}")
