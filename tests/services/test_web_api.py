@@ -1,7 +1,10 @@
 """The API behind the status page, on a real SQLite file: compact rows, design detail, downloads."""
 
+import base64
 import csv
+import hashlib
 import io
+import re
 
 import pytest
 from fastapi.testclient import TestClient
@@ -70,6 +73,14 @@ def test_a_bad_cursor_is_a_422_naming_it(client, store, after):
     response = client.get(f"/studies/{study}/finished", params={"after": after})
     assert response.status_code == 422
     assert response.json()["detail"][0]["field"] == "after"
+
+
+def test_the_page_policy_allows_its_one_inline_script_by_hash_and_no_other(client):
+    page = client.get("/")
+    (script,) = re.findall(r"<script>(.*?)</script>", page.text, re.S)
+    digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode()
+    policy = [p.split() for p in page.headers["content-security-policy"].split(";")]
+    assert ["script-src", "'self'", f"'sha256-{digest}'"] in policy
 
 
 def test_latest_rows_are_the_newest_in_any_state(client, store):

@@ -8,7 +8,10 @@ outside the server. Everything the page shows is inserted as text nodes
 One refresh runs at a time (the next is scheduled when it ends, every two
 seconds or ``?refresh=MS``), and it asks only for what changed: the study
 list, then, when the selected study moved, the evaluations finished since
-its cursor (``/studies/{id}/finished?after=``) and the newest rows.
+its cursor (``/studies/{id}/finished?after=``) and the newest rows. The
+page's one inline script asks for the first refresh's answers as soon as the
+HTML arrives, while the modules load; the content security policy allows
+that script by its hash (:data:`INLINE_SCRIPTS`), and no other.
 """
 
 import base64

@@ -1,9 +1,10 @@
-"""``/studies/{id}/finished`` and ``/studies/{id}/latest``: evaluations as compact rows.
+"""``/studies/{id}/finished`` and ``/studies/{id}/latest``: evaluations as compact columns.
 
 What the status page plots and lists, without designs or results: a rotor
 result is several kilobytes, and the page must draw 10,000 of them at once.
 The rows come from the store's columns (:func:`services.store.result_digest`),
-never from the stored results.
+never from the stored results, read as Core rows (no ORM objects), and go
+out as one list per field (:class:`services.api.schemas.EvaluationColumns`).
 
 ``finished`` lists the finished evaluations (done or failed) in the order
 they finished, from an opaque ``after`` cursor: a client that keeps the rows
