@@ -93,6 +93,26 @@ def test_latest_rows_are_the_newest_in_any_state(client, store):
     assert client.get("/studies/999/latest").status_code == 404
 
 
+def test_rows_of_a_controlled_study_carry_w_alpha_and_the_roles_of_its_phases(client, store):
+    from simulator.design import baseline_design
+
+    study = new_study(store, problem="rotor", kind="sequential", initial_samples=2, budget=2,
+                      w_alpha=[0.5], sweep_designs=1)
+    rows = store.add_evaluations([
+        {"study_id": study, "problem": "rotor", "design": baseline_design(), "phase": 0,
+         "design_hash": "b"},
+        {"study_id": study, "problem": "rotor", "design": baseline_design(), "phase": 3,
+         "options": {"control": {"mode": "hhc", "w_alpha": 0.5}}, "design_hash": "c"}])
+    for e in rows:
+        store.finish([Outcome(e.id, EvaluationState.DONE, {
+            "converged": True, "objectives": {"vibration": 0.006, "power": 4.5e-4},
+            "constraints": {}})])
+    page = client.get(f"/studies/{study}/finished").json()
+    assert page["roles"] == ["baseline", "ego", "sweep", "baseline"]
+    assert page["phase"] == [0, 3] and page["w_alpha"] == [None, 0.5]
+    assert page["objectives"]["vibration"] == [0.006, 0.006]
+
+
 def test_design_detail_of_an_analytic_design(client, store):
     study, rows = _study(store)
     detail = client.get(f"/evaluations/{rows[1].id}/detail").json()
