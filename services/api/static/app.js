@@ -5,8 +5,8 @@
 // the last cursor (GET /studies/{id}/finished?after=) and the newest rows.
 // Every value is inserted as text (dom.js), never as HTML.
 
-import {COLORS, axes, dot, extent, legend, prepare, ring, scale} from "./charts.js";
-import {el, fixed, fmt, getJSON, isNumber, pct, setText, syncRows} from "./dom.js";
+import {COLORS, axes, discs, dot, extent, legend, prepare, ring, scale} from "./charts.js";
+import {el, fixed, fmt, forgetEarly, getJSON, isNumber, pct, setText, syncRows} from "./dom.js";
 import {renderPanel} from "./panel.js";
 
 const params = new URLSearchParams(location.search);
@@ -81,6 +81,27 @@ function selectStudy(id) {
   renderPanel(document.getElementById("panel"), state.entries, closeDesign);
 }
 
+// The rows of an answer of /finished or /latest, which come as one list per
+// field (GET /studies/{id}/finished): one object per evaluation.
+function rowsOf(page) {
+  const names = Object.keys(page.objectives);
+  const rows = new Array(page.id.length);
+  for (let i = 0; i < rows.length; i++) {
+    let objectives = null;
+    if (page.converged[i] !== null) {
+      objectives = {};
+      for (const n of names) objectives[n] = page.objectives[n][i];
+    }
+    const phase = page.phase[i];
+    rows[i] = {
+      id: page.id[i], state: page.state[i], phase, role: page.roles[phase] ?? null,
+      batch: page.batch[i], attempts: page.attempts[i], objectives, converged: page.converged[i],
+      feasible: page.feasible[i], w_alpha: page.w_alpha[i], reason: page.reason[i], wall_s: page.wall_s[i],
+    };
+  }
+  return rows;
+}
+
 // The evaluations finished since the cursor; all of them again if the rows
 // held do not add up to the total of the same answer.
 async function fetchFinished(id) {
@@ -90,10 +111,10 @@ async function fetchFinished(id) {
       const after = state.cursor ? "&after=" + encodeURIComponent(state.cursor) : "";
       const page = await getJSON(`/studies/${id}/finished?limit=20000${after}`);
       if (id !== state.selected) return;
-      for (const row of page.items) state.rows.set(row.id, row);
+      for (const row of rowsOf(page)) state.rows.set(row.id, row);
       state.cursor = page.cursor;
       total = page.total;
-      if (page.items.length < 20000) break;
+      if (page.id.length < 20000) break;
     }
     if (state.rows.size === total) return;
     state.rows = new Map();
@@ -153,9 +174,9 @@ function drawPlot() {
     ctx.stroke();
     ctx.setLineDash([]);
   }
-  // One path per kind of marker: thousands of points in three fills.
+  // The infeasible designs as one path of crosses, the others as discs drawn as pixels.
   const plotted = [];
-  const crosses = new Path2D(), dots = new Path2D(), controlled = new Path2D();
+  const crosses = new Path2D(), dots = [], controlled = [];
   for (const [px, py, r] of pts) {
     const sx = x(px), sy = y(py);
     plotted.push([sx, sy, r.id]);
@@ -163,17 +184,12 @@ function drawPlot() {
       crosses.moveTo(sx - 3, sy - 3); crosses.lineTo(sx + 3, sy + 3);
       crosses.moveTo(sx - 3, sy + 3); crosses.lineTo(sx + 3, sy - 3);
     } else {
-      const path = r.w_alpha === null ? dots : controlled;
-      path.moveTo(sx + 3, sy);
-      path.arc(sx, sy, 3, 0, 2 * Math.PI);
+      (r.w_alpha === null ? dots : controlled).push(sx, sy);
     }
   }
   ctx.strokeStyle = COLORS.infeasible;
   ctx.stroke(crosses);
-  ctx.fillStyle = COLORS.point;
-  ctx.fill(dots);
-  ctx.fillStyle = COLORS.controlled;
-  ctx.fill(controlled);
+  discs(ctx, W, H, 3, [[COLORS.point, dots], [COLORS.controlled, controlled]]);
   ctx.fillStyle = COLORS.pareto;
   ctx.strokeStyle = COLORS.pareto;
   ctx.lineWidth = 2;
@@ -427,7 +443,7 @@ async function refresh() {
         : getJSON(`/studies/${study.id}/latest?limit=${LATEST}`),
     ]);
     if (study.id !== state.selected) return;
-    state.latest = latest.items;
+    state.latest = rowsOf(latest);
     state.signature = sig;
     renderStudy();
     await refreshOpen();
@@ -453,6 +469,7 @@ async function tick() {
   } catch (err) {
     setText("health", "error: " + err.message);
   } finally {
+    forgetEarly();
     running = false;
     document.body.dataset.refreshes = String(Number(document.body.dataset.refreshes || 0) + 1);
   }
