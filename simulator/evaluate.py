@@ -9,14 +9,16 @@ that does not exist) raises :class:`simulator.errors.InputError`.
 
 Evaluations are deterministic: the same design and configuration give the
 same numbers. Every design other than the baseline starts from the trim of
-the baseline blade under the same configuration (controls, periodic state
-and trim Jacobian), computed once per process and configuration
-(:func:`baseline_start`), the collective shifted by the difference of the
-thrust-weighted pretwist: the trim Jacobian hardly changes between designs
-and the finite-difference one is the costliest part of a cold start. A
-caller can pass another nearby design's trim instead (:func:`warm_start`
-and ``start=``), which changes the result within the trim and periodicity
-tolerances.
+the baseline blade under the same configuration (controls and periodic
+state), computed once per process and configuration (:func:`baseline_start`),
+the collective shifted by the difference of the thrust-weighted pretwist;
+its transition matrices and trim Jacobian are taken again on the design's
+own blade (with the baseline's Jacobian the first Newton step of most
+random designs made the residual worse, and the trim then took the
+Jacobian again anyway: median 22 revolutions against 17 on ten random
+designs, docs/response.md). A caller can pass another nearby design's trim
+instead (:func:`warm_start` and ``start=``), which changes the result within
+the trim and periodicity tolerances.
 
 The hover aeroelastic stability (:mod:`simulator.rotor.stability`, paper sec.
 II.E) is reported in ``stability`` (``min_damping`` = -max Re(lambda) over
@@ -325,9 +327,11 @@ def evaluate_detailed(design: dict | None = None, config=None, control=None,
         if base is not None:
             shift = _equivalent_twist(config, baseline_design()) - _equivalent_twist(config, design)
             c = base.controls
-            # the transition matrices are the baseline blade's own
-            mono = base.monodromy if design == baseline_design() else None
-            start = replace(base, controls=replace(c, theta0=c.theta0 + shift), monodromy=mono)
+            start = replace(base, controls=replace(c, theta0=c.theta0 + shift))
+            if design != baseline_design():
+                # the transition matrices, the trim Jacobian and the state sensitivity
+                # are the baseline blade's own: another blade takes them again
+                start = replace(start, monodromy=None, jacobian=None, sensitivity=None)
     result, details = _evaluate(design, config, start, deadline, w_alpha)
     timing = {"wall_s": time.monotonic() - t0}
     if compile_s:

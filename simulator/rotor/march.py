@@ -18,6 +18,7 @@ import math
 import time
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from simulator.rotor import kernels
@@ -237,12 +238,33 @@ def periodicity_error(setup: RotorSetup, rev: Revolution) -> float:
     return float(np.abs(rev.y_end[L.q:L.aero] - rev.y_start[L.q:L.aero]).max()) / scale
 
 
+def _compiled_march(setup: RotorSetup, args: tuple):
+    """The compiled march for the types of ``args`` (the dispatcher if there is none yet).
+
+    Numba's dispatcher types every argument of every call, and the setup's
+    records hold some fifty arrays: 0.45 ms a call, a tenth of a blade
+    passage's march. Their types do not change for one setup, so the
+    compiled overload is looked up once per setup and type of the state and
+    the controls (``setup.compiled_march``) and called directly.
+    """
+    y0, steps, per_rev, substeps, rotor, pitch, inflow, layout = args
+    key = (numba.typeof(y0), numba.typeof(pitch), type(steps), type(per_rev), type(substeps))
+    entry = setup.compiled_march.get(key)
+    if entry is None:
+        signature = tuple(numba.typeof(a) for a in args)
+        compiled = kernels.march.overloads.get(signature)
+        if compiled is None:  # not compiled for these types yet: the dispatcher compiles it
+            return kernels.march
+        entry = setup.compiled_march[key] = compiled.entry_point
+    return entry
+
+
 def _march(setup, y0: np.ndarray, steps: int, controls) -> tuple[np.ndarray, np.ndarray]:
     """``steps`` azimuth steps of the compiled march from ``y0``: the end state and the
     recorded sections; :class:`Diverged` if the response blew up on the way."""
-    y, record, done = kernels.march(y0, steps, setup.steps_per_rev, setup.substeps,
-                                    setup.kernel, pitch_inputs(setup, controls),
-                                    setup.inflow_kernel, setup.layout)
+    args = (y0, steps, setup.steps_per_rev, setup.substeps, setup.kernel,
+            pitch_inputs(setup, controls), setup.inflow_kernel, setup.layout)
+    y, record, done = _compiled_march(setup, args)(*args)
     if done < steps:
         raise Diverged("the response diverged")
     return y, record
