@@ -91,7 +91,14 @@ def quasi_steady_angle(alpha, pitch_rate, V, b):
     float
         ``alpha + (b q / V)(1 + cos alpha)/2``.
     """
-    return alpha + b * pitch_rate * inverse_speed(V) * 0.5 * (1.0 + math.cos(alpha))
+    return quasi_steady_angle_of(alpha, math.cos(alpha), pitch_rate, inverse_speed(V), b)
+
+
+@njit(cache=True)
+def quasi_steady_angle_of(alpha, cos_alpha, pitch_rate, inv_v, b):
+    """:func:`quasi_steady_angle` from cos(alpha) and the regularised 1/V
+    (:func:`inverse_speed`)."""
+    return alpha + b * pitch_rate * inv_v * 0.5 * (1.0 + cos_alpha)
 
 
 @njit(cache=True)
@@ -178,10 +185,26 @@ def noncirculatory_loads(alpha, alpha_dot, pitch_rate, pitch_acc, V, V_dot, b, m
     cl_nc, cm_nc : float
         Lift and moment coefficient increments (referred to V).
     """
-    s, k = apparent_mass_factors(mach)
     inv_v = inverse_speed(V)
-    ca = math.cos(alpha)
-    a_prime = b * (V * ca * alpha_dot + V_dot * math.sin(alpha)) * inv_v * inv_v
+    a_prime = normal_velocity_rate(math.cos(alpha), math.sin(alpha), alpha_dot, V, V_dot, b,
+                                   inv_v)
+    return noncirculatory_loads_of(math.cos(alpha), a_prime, pitch_rate, pitch_acc, b, inv_v,
+                                   mach)
+
+
+@njit(cache=True)
+def normal_velocity_rate(cos_alpha, sin_alpha, alpha_dot, V, V_dot, b, inv_v):
+    """The rate of the non-dimensional normal velocity per tau,
+    ``b (V cos(alpha) alpha_dot + V_dot sin(alpha)) / V^2`` (1/V regularised)."""
+    return b * (V * cos_alpha * alpha_dot + V_dot * sin_alpha) * inv_v * inv_v
+
+
+@njit(cache=True)
+def noncirculatory_loads_of(cos_alpha, a_prime, pitch_rate, pitch_acc, b, inv_v, mach):
+    """:func:`noncirculatory_loads` from cos(alpha), the normal-velocity rate
+    (:func:`normal_velocity_rate`) and the regularised 1/V."""
+    s, k = apparent_mass_factors(mach)
+    ca = cos_alpha
     q_prime = b * pitch_rate * inv_v
     q_second = b * b * pitch_acc * inv_v * inv_v
     cl_nc = ca * (s * a_prime + k * q_second)

@@ -187,13 +187,14 @@ def section_rates(x, flow, model, out):
         alpha_dot = alpha_dot_s[i]
         inv_v = attached_flow.inverse_speed(Vi)
         a = airfoil_tables.wrap_angle(alpha[i])
-        alpha_q = attached_flow.quasi_steady_angle(a, pitch_rate[i], Vi, b)
+        sa, ca = math.sin(a), math.cos(a)  # once per section: every model below takes them
+        alpha_q = attached_flow.quasi_steady_angle_of(a, ca, pitch_rate[i], inv_v, b)
         cl_f = 0.0
         cm_f = 0.0
         cd_f = 0.0
         a_sep = a
         if has_flap:
-            fade = max(math.cos(a), 0.0)
+            fade = max(ca, 0.0)
             a_sep = a + fade * flap_c[7] / math.pi * delta[i]
             beta = math.sqrt(attached_flow.beta_squared(mach))
             a_f, cl_f, cm_f, cd_f = flap_aero.flap_loads(
@@ -211,16 +212,21 @@ def section_rates(x, flow, model, out):
             xdot[i, 1] = dx2
         else:
             alpha_e = alpha_q
-        cl_nc, cm_nc = attached_flow.noncirculatory_loads(
-            a, alpha_dot, pitch_rate[i], pitch_acc[i], Vi, V_dot[i], b, mach
+        w_rate = attached_flow.normal_velocity_rate(ca, sa, alpha_dot, Vi, V_dot[i], b, inv_v)
+        cl_nc, cm_nc = attached_flow.noncirculatory_loads_of(
+            ca, w_rate, pitch_rate[i], pitch_acc[i], b, inv_v, mach
         )
         if dynamic_stall:
             a_dep = onera.departure_angle(a_sep)
+            a0, k0, cd_zero = airfoil_tables.attached_constants(mach)
             cl_s, cd_s, cm_s = airfoil_tables.interpolate(a_dep, mach, alpha0, dalpha, mach0,
                                                           dmach, cl_t, cd_t, cm_t)
-            cl_l, cd_l, cm_l = airfoil_tables.attached_extrapolation(a_dep, mach)
+            if a_dep == a:
+                cl_l, cd_l, cm_l = airfoil_tables.attached_coefficients(sa, ca, a0, k0, cd_zero)
+            else:
+                cl_l, cd_l, cm_l = airfoil_tables.attached_coefficients(
+                    math.sin(a_dep), math.cos(a_dep), a0, k0, cd_zero)
             d_l = cl_l - cl_s
-            w_rate = b * (Vi * math.cos(a) * alpha_dot + V_dot[i] * math.sin(a)) * inv_v**2
             g = onera.validity(a_sep, w_rate)
             ar, rr, er = onera.stall_coefficients(d_l)
             ratio = onera.lift_scale(cl_l)
@@ -234,7 +240,8 @@ def section_rates(x, flow, model, out):
                 )
                 xdot[i, j] = y1d
                 xdot[i, j + 1] = y2d
-            cl_e, cd_e, cm_e = airfoil_tables.attached_extrapolation(alpha_e, mach)
+            cl_e, cd_e, cm_e = airfoil_tables.attached_coefficients(
+                math.sin(alpha_e), math.cos(alpha_e), a0, k0, cd_zero)
             cl_e = cl_e * (1.0 + x[i, j0])
             cd_e += x[i, j0 + 2]
             cm_e += x[i, j0 + 4]

@@ -341,13 +341,25 @@ The forward-flow model with f = 1, written to be smooth and periodic over the
     cl, cd, cm : float
         Coefficients.
     """
+    a0, k0, cd_zero = attached_constants(mach)
+    return attached_coefficients(math.sin(alpha), math.cos(alpha), a0, k0, cd_zero)
+
+
+@njit(cache=True)
+def attached_constants(mach):
+    """The Mach-dependent constants of :func:`attached_extrapolation`: a_0, K_0, C_D0 + wave."""
     m = min(abs(mach), _MACH_HOLD_HIGH)
     a0 = LIFT_SLOPE_INCOMPRESSIBLE / math.sqrt(1.0 - m * m)
     k0 = _interp_k0(max(m, _MACH_HOLD_LOW))
     excess = max(abs(mach) - _MACH_CRITICAL, 0.0)
-    sa = math.sin(alpha)
-    ca = math.cos(alpha)
-    cd_zero = CD0 + 20.0 * excess**4
+    return a0, k0, CD0 + 20.0 * excess**4
+
+
+@njit(cache=True)
+def attached_coefficients(sa, ca, a0, k0, cd_zero):
+    """:func:`attached_extrapolation` at the angle of sine ``sa`` and cosine ``ca``, with the
+    constants of :func:`attached_constants` (the section kernel evaluates two angles at one
+    Mach number, often one of them at the angle whose sine and cosine it already has)."""
     cl = (a0 - cd_zero + ETA_SUCTION * a0 * sa * sa) * sa * ca
     cd = cd_zero + (1.0 - ETA_SUCTION) * a0 * sa * sa
     cm = a0 * sa * (k0 * 0.5 * (1.0 + ca) - 0.25 * (1.0 - ca))

@@ -278,11 +278,21 @@ def state_rates(states, lift, r, w, psi, mu, lambda_total, a, out):
     n_sin = sin_shape.size
     tau_c = np.zeros(n_cos)
     tau_s = np.zeros(n_sin)
+    top = int(cos_m.max()) if n_shapes else 0
+    cm = np.empty(top + 1)  # cos(m psi), sin(m psi) by the angle-addition recurrence
+    sm = np.empty(top + 1)
     for b in range(n_blades):
+        c1 = math.cos(psi[b])
+        s1 = math.sin(psi[b])
+        cm[0] = 1.0
+        sm[0] = 0.0
+        for m in range(1, top + 1):
+            cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
+            sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
         for k in range(n_cos):
-            tau_c[k] += span[b, k] * math.cos(cos_m[k] * psi[b])
+            tau_c[k] += span[b, k] * cm[int(cos_m[k])]
         for k in range(n_sin):
-            tau_s[k] += span[b, sin_shape[k]] * math.sin(sin_m[k] * psi[b])
+            tau_s[k] += span[b, sin_shape[k]] * sm[int(sin_m[k])]
     vt, v = mass_flow(mu, lambda_total, mean_induced_inflow(states, a))
     X = skew_parameter(mu, lambda_total)
     inv_k_cos, inv_k_sin, cos_factor, mean = a.inv_k_cos, a.inv_k_sin, a.cos_factor, a.mean_index

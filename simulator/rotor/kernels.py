@@ -184,9 +184,10 @@ class PitchInputs(NamedTuple):
 class Kinematics(NamedTuple):
     """Section kinematics of every blade, (n_b, n_a) each.
 
-    ``V`` (m/s), ``V_dot`` (m/s^2), ``alpha`` and ``inflow_angle`` (rad),
-    ``alpha_dot``, ``pitch_rate`` (rad/s), ``pitch_acc`` (rad/s^2), ``mach``,
-    ``w``, ``v`` (m) and the slopes ``dw``, ``dv`` at the stations.
+    ``V`` (m/s), ``V_dot`` (m/s^2), ``alpha`` and ``inflow_angle`` (rad) with
+    the inflow angle's cosine and sine ``inflow_cos`` = U_T / U, ``inflow_sin``
+    = U_P / U, ``alpha_dot``, ``pitch_rate`` (rad/s), ``pitch_acc`` (rad/s^2),
+    ``mach``, ``w``, ``v`` (m) and the slopes ``dw``, ``dv`` at the stations.
     """
 
     V: np.ndarray
@@ -197,6 +198,8 @@ class Kinematics(NamedTuple):
     pitch_acc: np.ndarray
     mach: np.ndarray
     inflow_angle: np.ndarray
+    inflow_cos: np.ndarray
+    inflow_sin: np.ndarray
     w: np.ndarray
     v: np.ndarray
     dw: np.ndarray
@@ -279,7 +282,7 @@ def workspace(layout, rotor):
     n = nb * na
     kin = Kinematics(_grid(nb, na), _grid(nb, na), _grid(nb, na), _grid(nb, na), _grid(nb, na),
                      _grid(nb, na), _grid(nb, na), _grid(nb, na), _grid(nb, na), _grid(nb, na),
-                     _grid(nb, na), _grid(nb, na))
+                     _grid(nb, na), _grid(nb, na), _grid(nb, na), _grid(nb, na))
     coefficients = section_aero.SectionOutput(np.zeros((n, layout.n_aero)), np.zeros(n),
                                               np.zeros(n), np.zeros(n))
     motion = np.zeros((3, n))
@@ -324,7 +327,7 @@ def kinematics(q, p, acc, lam_i, psi_b, pitch, rotor, kin):
     W, dW, Vs, dV, Phi = st.w, st.dw, st.v, st.dv, st.phi
     V, V_dot, alpha, alpha_dot = kin.V, kin.V_dot, kin.alpha, kin.alpha_dot
     pitch_rate, pitch_acc, mach = kin.pitch_rate, kin.pitch_acc, kin.mach
-    inflow_angle = kin.inflow_angle
+    inflow_angle, inflow_cos, inflow_sin = kin.inflow_angle, kin.inflow_cos, kin.inflow_sin
     kin_w, kin_v, kin_dw, kin_dv = kin.w, kin.v, kin.dw, kin.dv
     nb, nm = q.shape
     na = r.size
@@ -374,6 +377,8 @@ def kinematics(q, p, acc, lam_i, psi_b, pitch, rotor, kin):
             pitch_acc[b, i] = theta_dd
             mach[b, i] = Un * OR / c.sound_speed
             inflow_angle[b, i] = phi_in
+            inflow_cos[b, i] = UT / Un
+            inflow_sin[b, i] = UP / Un
             kin_w[b, i] = w
             kin_v[b, i] = v
             kin_dw[b, i] = dw
@@ -393,7 +398,7 @@ def generalized_forces(q, p, psi_b, pitch, rotor, kin, coefficients, loads, acc,
     c, st, m = rotor.constants, rotor.stations, rotor.modes
     Om, R, rho, chord = c.omega, c.radius, c.rho, c.chord
     W, Vs, Phi, dr, ac_offset = st.w, st.v, st.phi, st.dr, st.ac_offset
-    V, alpha, inflow_angle = kin.V, kin.alpha, kin.inflow_angle
+    V, alpha, inflow_cos, inflow_sin = kin.V, kin.alpha, kin.inflow_cos, kin.inflow_sin
     cl, cd, cm = coefficients.cl, coefficients.cd, coefficients.cm
     load_fz, load_fy, load_mx = loads.fz, loads.fy, loads.mx
     load_normal, load_lift = loads.normal, loads.lift
@@ -411,7 +416,7 @@ def generalized_forces(q, p, psi_b, pitch, rotor, kin, coefficients, loads, acc,
             qdyn = 0.5 * rho * V[b, i] ** 2 * chord
             lift = qdyn * cl[j]
             drag = qdyn * cd[j]
-            cs, sn = math.cos(inflow_angle[b, i]), math.sin(inflow_angle[b, i])
+            cs, sn = inflow_cos[b, i], inflow_sin[b, i]
             fz = lift * cs - drag * sn
             fy = -(drag * cs + lift * sn)
             mx = (qdyn * chord * cm[j]
