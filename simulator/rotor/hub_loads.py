@@ -62,16 +62,22 @@ def aero_root_loads(setup: RotorSetup, fz, fy, mx, w, v, dw, dv) -> np.ndarray:
     array (..., 6)
         F_X, F_Y, F_Z (N) and M_X, M_Y, M_Z (N m) about the rotation centre.
     """
-    x_p, y_p, z_p = _axes(setup.precone)
+    cb, sb = math.cos(setup.precone), math.sin(setup.precone)
     r = setup.r_a * setup.radius
     tilt = fz * dw + fy * dv
-    force = (fy[..., None] * y_p + fz[..., None] * z_p - tilt[..., None] * x_p)
-    pos = r[:, None] * x_p + w[..., None] * z_p + v[..., None] * y_p
-    moment = np.cross(pos, force) + mx[..., None] * x_p
+    # force fy y_p + fz z_p - tilt x_p and position r x_p + w z_p + v y_p, with the
+    # preconed axes x_p = (cb, 0, sb), y_p = (0, 1, 0), z_p = (-sb, 0, cb), by components
+    f_x = -sb * fz - cb * tilt
+    f_y = fy
+    f_z = cb * fz - sb * tilt
+    p_x = cb * r - sb * w
+    p_y = v
+    p_z = sb * r + cb * w
     wq = setup.dr_a * setup.radius
-    return np.concatenate(
-        [np.einsum("...ak,a->...k", force, wq), np.einsum("...ak,a->...k", moment, wq)], axis=-1
-    )
+    # moment = position x force + mx x_p
+    parts = (f_x, f_y, f_z, p_y * f_z - p_z * f_y + cb * mx, p_z * f_x - p_x * f_z,
+             p_x * f_y - p_y * f_x + sb * mx)
+    return np.stack([part @ wq for part in parts], axis=-1)
 
 
 def to_fixed(loads: np.ndarray, psi: np.ndarray) -> np.ndarray:

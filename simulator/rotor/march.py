@@ -243,12 +243,13 @@ def _compiled_march(setup: RotorSetup, args: tuple):
 
     Numba's dispatcher types every argument of every call, and the setup's
     records hold some fifty arrays: 0.45 ms a call, a tenth of a blade
-    passage's march. Their types do not change for one setup, so the
-    compiled overload is looked up once per setup and type of the state and
-    the controls (``setup.compiled_march``) and called directly.
+    passage's march. Their types do not change for one setup (the controls
+    are always floats, :func:`simulator.rotor.setup.pitch_inputs`), so the
+    compiled overload is looked up once per setup and kind of state array
+    (``setup.compiled_march``) and called directly.
     """
-    y0, steps, per_rev, substeps, rotor, pitch, inflow, layout = args
-    key = (numba.typeof(y0), numba.typeof(pitch), type(steps), type(per_rev), type(substeps))
+    y0 = args[0]
+    key = (y0.dtype, y0.ndim, y0.flags.c_contiguous, y0.flags.writeable)
     entry = setup.compiled_march.get(key)
     if entry is None:
         signature = tuple(numba.typeof(a) for a in args)

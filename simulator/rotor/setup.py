@@ -569,8 +569,8 @@ def pitch_inputs(setup: RotorSetup, controls: Controls) -> PitchInputs:
     """The kernels' :class:`~simulator.rotor.kernels.PitchInputs` of ``controls``."""
     return PitchInputs(
         theta0=float(controls.theta0), theta1c=float(controls.theta1c),
-        theta1s=float(controls.theta1s), mu_x=setup.mu * math.cos(controls.alpha_shaft),
-        lambda_free=setup.mu * math.sin(controls.alpha_shaft),
+        theta1s=float(controls.theta1s), mu_x=float(setup.mu * math.cos(controls.alpha_shaft)),
+        lambda_free=float(setup.mu * math.sin(controls.alpha_shaft)),
     )
 
 

@@ -163,7 +163,11 @@ class _HoverModel:
         return self._precone + np.trapezoid(prop * modal.phi, modal.r, axis=-1)
 
     def loads(self, q, p, acc, aero, theta0):
-        """Generalized aerodynamic forces / Omega^2, aero state rates / Omega, thrust C_T."""
+        """Generalized aerodynamic forces / Omega^2, aero state rates / Omega, thrust C_T.
+
+        ``q``, ``p``, ``acc`` (..., n) and ``aero`` (..., n_x, n_aero): any leading
+        dimensions are states evaluated together (one call of the section kernel).
+        """
         Om = self.omega
         w_dot = Om * (p @ self.W)
         v_dot = Om * (p @ self.V)
@@ -178,37 +182,41 @@ class _HoverModel:
         alpha = self.twist + theta0 + phi - inflow
         alpha_dot = phi_dot - (w_ddot * ut - up * v_ddot) / V**2
         V_dot = (ut * v_ddot + up * w_ddot) / V
-        xdot, cl, cd, cm = section_aero.rates_and_loads(
-            aero, V, V_dot, alpha, alpha_dot, phi_dot, V / self.sound, self.b,
+        xdot, cl, cd, cm = (a.reshape(aero.shape[:-1] + a.shape[1:]) for a in
+                            section_aero.rates_and_loads(
+            aero.reshape(V.size, self.n_aero), V.ravel(), V_dot.ravel(), alpha.ravel(),
+            alpha_dot.ravel(), phi_dot.ravel(), V.ravel() / self.sound, self.b,
             dynamic_stall=False, unsteady=self.unsteady,
-        )
+        ))
         qdyn = 0.5 * self.rho * V**2 * 2.0 * self.b
         L, D = qdyn * cl, qdyn * cd
         fz = L * np.cos(inflow) - D * np.sin(inflow)
         fy = -(L * np.sin(inflow) + D * np.cos(inflow))
         mx = qdyn * 2.0 * self.b * cm + self.arm * fz
-        Q = (self.W @ (fz * self.dx) + self.V @ (fy * self.dx) + self.PHI @ (mx * self.dx)) / Om**2
-        ct = self.n_blades * np.sum(fz * self.dx) / self.area_norm
+        Q = ((fz * self.dx) @ self.W.T + (fy * self.dx) @ self.V.T
+             + (mx * self.dx) @ self.PHI.T) / Om**2
+        ct = self.n_blades * np.sum(fz * self.dx, axis=-1) / self.area_norm
         return Q, xdot / Om, ct
 
     def accelerations(self, q, p, aero, theta0):
         """Modal accelerations q'' (per rev^2), aero rates, C_T (two passes for alpha_dot)."""
-        coriolis = (np.einsum("kjl,j,l->k", self.A, q, p)
-                    - np.einsum("mjk,j,m->k", self.A, q, p) + self.B @ p)
+        coriolis = (np.einsum("kjl,...j,...l->...k", self.A, q, p)
+                    - np.einsum("mjk,...j,...m->...k", self.A, q, p) + p @ self.B.T)
         base = -self.nu**2 * q - 2.0 * self.zeta * self.nu * p + coriolis
         base = base + self.constant_load(theta0)
-        acc = np.zeros(self.n)
+        acc = np.zeros(np.shape(q))
         for _ in range(2):
             Q, aero_rate, ct = self.loads(q, p, acc, aero, theta0)
             acc = base + Q
         return acc, aero_rate, ct
 
     def rates(self, state, theta0):
+        """d state / d psi of ``state`` (..., n_state): leading dimensions evaluated together."""
         n = self.n
-        q, p = state[:n], state[n:2 * n]
-        aero = state[2 * n:].reshape(len(self.x), self.n_aero)
+        q, p = state[..., :n], state[..., n:2 * n]
+        aero = state[..., 2 * n:].reshape(state.shape[:-1] + (len(self.x), self.n_aero))
         acc, aero_rate, _ = self.accelerations(q, p, aero, theta0)
-        return np.concatenate([p, acc, aero_rate.ravel()])
+        return np.concatenate([p, acc, aero_rate.reshape(state.shape[:-1] + (-1,))], axis=-1)
 
     def equilibrium(self, q, theta0):
         """Aerodynamic states in equilibrium with the static deflection q."""
@@ -278,11 +286,9 @@ def hover_stability(config: Config, design: dict, modal: ModalModel | None = Non
     q0, theta0 = sol.x[:n], float(sol.x[n])
     x0 = np.concatenate([q0, np.zeros(n), h.equilibrium(q0, theta0).ravel()])
     scale = np.concatenate([np.full(2 * n, 1e-4), np.full(x0.size - 2 * n, 1e-3)])
-    jac = np.empty((x0.size, x0.size))
-    for j in range(x0.size):
-        step = np.zeros_like(x0)
-        step[j] = scale[j]
-        jac[:, j] = (h.rates(x0 + step, theta0) - h.rates(x0 - step, theta0)) / (2 * scale[j])
+    # central differences, every perturbed state in one evaluation
+    steps = np.diag(scale)
+    jac = ((h.rates(x0 + steps, theta0) - h.rates(x0 - steps, theta0)) / (2 * scale[:, None])).T
     eigval, eigvec = np.linalg.eig(jac)
     modes = _structural_modes(eigval, eigvec, modal, h)
     ct = h.accelerations(q0, np.zeros(n), h.equilibrium(q0, theta0), theta0)[2]
