@@ -47,11 +47,11 @@ This module holds what is fixed during the response of one design
 compiled kernels take (``RotorSetup.kernel``).
 """
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from simulator.aero import section as section_aero
 from simulator.config import Config
@@ -300,7 +300,18 @@ def integrated_modes(modal: ModalModel) -> ModalModel:
 
 
 def _hermite(r, f, df, x):
-    return np.array([CubicHermiteSpline(r, fk, dfk)(x) for fk, dfk in zip(f, df, strict=True)])
+    """Piecewise cubic Hermite interpolation of the rows of ``f`` (slopes ``df``) at ``x``.
+
+    On the interval [r_j, r_j+1] of length h, with t = (x - r_j) / h:
+    f = (2t^3 - 3t^2 + 1) f_j + (t^3 - 2t^2 + t) h f'_j + (-2t^3 + 3t^2) f_j+1
+    + (t^3 - t^2) h f'_j+1 (the basis of scipy's CubicHermiteSpline).
+    """
+    j = np.clip(np.searchsorted(r, x, side="right") - 1, 0, r.size - 2)
+    h = r[j + 1] - r[j]
+    t = (x - r[j]) / h
+    t2, t3 = t * t, t * t * t
+    return ((2.0 * t3 - 3.0 * t2 + 1.0) * f[:, j] + (t3 - 2.0 * t2 + t) * h * df[:, j]
+            + (-2.0 * t3 + 3.0 * t2) * f[:, j + 1] + (t3 - t2) * h * df[:, j + 1])
 
 
 def _linear(r, f, x):
@@ -405,6 +416,13 @@ def build_setup(config: Config, modal: ModalModel) -> RotorSetup:
     )
 
 
+@functools.lru_cache(maxsize=16)
+def _state_inflow(kind: str, n_blades: int):
+    """The state inflow model ``kind``, built once (immutable; Peters-He's skewed-wake
+    coefficients take a few milliseconds)."""
+    return make_inflow(kind, n_blades)
+
+
 def _inflow_model(config: Config, r_a: np.ndarray, steps: int):
     """The configured inflow model; for the free wake its starting table.
 
@@ -413,7 +431,7 @@ def _inflow_model(config: Config, r_a: np.ndarray, steps: int):
     with Drees' gradients, at the shaft tilt balancing the fuselage drag.
     """
     if config.models.inflow != "free-wake":
-        return make_inflow(config.models.inflow, config.rotor.n_blades)
+        return _state_inflow(config.models.inflow, config.rotor.n_blades)
     flight = config.flight
     alpha = math.atan(0.5 * flight.mu**2 * config.fuselage.cdf / flight.CW)
     table = drees_table(flight.CW, flight.mu, alpha, r_a, steps)
