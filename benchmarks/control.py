@@ -1,6 +1,6 @@
 """Speed of one HHC-controlled evaluation (``python -m benchmarks.control``), JSON on stdout.
 
-Measures on one core the median wall time of ``simulator.evaluate(baseline,
+Measures on one core the median wall and CPU time (the process's) of ``simulator.evaluate(baseline,
 control={"w_alpha": W})`` for W_alpha = 1 (repeated), 0.5 and 0, and for
 nearby designs (the baseline with small random changes) at W_alpha = 1.
 Computed once per process and not counted in those medians, but reported:
@@ -54,9 +54,10 @@ def main(argv=None) -> int:
 
     def timed(design, w):
         marched.clear()
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         r = evaluate(design, None, control={"w_alpha": w})
-        return time.perf_counter() - t, r, (len(marched), sum(marched))
+        return (time.perf_counter() - t, r, (len(marched), sum(marched)),
+                time.process_time() - c)
 
     runs = [timed(None, 1.0) for _ in range(args.repeats)]
     per_weight = {}
@@ -73,11 +74,12 @@ def main(argv=None) -> int:
                                            v.lower, v.upper))
         nearby.append(timed(design, 1.0))
 
-    def summary(t, r, plant):
+    def summary(t, r, plant, cpu):
         c = r.control or {}
         unc = c.get("uncontrolled", {})
         return {
             "wall_s": t,
+            "cpu_s": cpu,
             "plant_calls": plant[0],
             "plant_revolutions": plant[1],
             "converged": r.converged,
@@ -91,13 +93,16 @@ def main(argv=None) -> int:
         }
 
     print(json.dumps({
-        "baseline_hhc_median_s": statistics.median(t for t, _, _ in runs),
+        "baseline_hhc_median_s": statistics.median(t for t, _, _, _ in runs),
+        "baseline_hhc_median_cpu_s": statistics.median(c for _, _, _, c in runs),
         "goal_nearby_designs_s": 1.5,
         "baseline_w_alpha_1": summary(*runs[0]),
         "baseline_w_alpha_0.5": summary(*per_weight[0.5]),
         "baseline_w_alpha_0": summary(*per_weight[0.0]),
-        "nearby_designs_median_s": statistics.median(t for t, _, _ in nearby),
-        "nearby_designs_median_plant_revolutions": statistics.median(p[1] for _, _, p in nearby),
+        "nearby_designs_median_s": statistics.median(t for t, _, _, _ in nearby),
+        "nearby_designs_median_cpu_s": statistics.median(c for _, _, _, c in nearby),
+        "nearby_designs_median_plant_revolutions": statistics.median(p[1] for _, _, p, _ in
+                                                                     nearby),
         "nearby_designs": [summary(*run) for run in nearby],
         "once_per_process_s": {"first_evaluation_with_compile": compile_s,
                                "baseline_trim_start": start_s,

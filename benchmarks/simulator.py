@@ -1,7 +1,8 @@
 """Speed of one trimmed passive evaluation (``python -m benchmarks.simulator``), JSON on stdout.
 
-Measures on one core the median wall time of ``simulator.evaluate`` for the
-baseline (a cold start, repeated) and for random in-bound designs (which
+Measures on one core the median wall and CPU time (the process's, which
+other work on a shared machine changes less) of ``simulator.evaluate`` for
+the baseline (a cold start, repeated) and for random in-bound designs (which
 start from the baseline's trim, computed once per process and not counted),
 with the revolutions each took, the time per revolution, the compiled
 march alone (one revolution of the trimmed baseline, median of repeated
@@ -41,20 +42,22 @@ def main(argv=None) -> int:
     from simulator.rotor.setup import pitch_inputs
 
     evaluate(None, None)  # compile the numba kernels
-    base_times, base_revs = [], []
+    base_times, base_cpu, base_revs = [], [], []
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = evaluate(None, None)
         base_times.append(time.perf_counter() - t0)
+        base_cpu.append(time.process_time() - c0)
         base_revs.append(result.trim["revolutions"])
     baseline_start(Config())
     rng = np.random.default_rng(args.seed)
-    times, revs, failed = [], [], []
+    times, cpu, revs, failed = [], [], [], []
     for _ in range(args.designs):
         design = {v.name: float(rng.uniform(v.lower, v.upper)) for v in STRUCTURAL_VARIABLES}
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = evaluate(design, None)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         revs.append(out.trim["revolutions"] if out.trim else 0)
         if not out.converged:
             failed.append(out.reason)
@@ -77,10 +80,13 @@ def main(argv=None) -> int:
     top = [line.strip() for line in buf.getvalue().splitlines() if "(" in line and "/" in line]
     print(json.dumps({
         "baseline_median_s": statistics.median(base_times),
+        "baseline_median_cpu_s": statistics.median(base_cpu),
         "baseline_revolutions": base_revs[0],
         "seconds_per_revolution": statistics.median(base_times) / base_revs[0],
         "random_designs": args.designs,
         "random_median_s": statistics.median(times),
+        "random_median_cpu_s": statistics.median(cpu),
+        "random_cpu_s": cpu,
         "random_median_revolutions": statistics.median(revs),
         "random_revolutions": revs,
         "random_seconds_per_revolution": statistics.median(
