@@ -160,11 +160,15 @@ class Transfer:
 
 
 class _Plant:
-    """u -> physical output, each call re-trimmed from the previous call's trim.
+    """u -> physical output, each call re-trimmed from the nearest converged call's trim.
 
-    With ``sensitivity`` (a :class:`Transfer`) the trim starts from the
-    previous controls and periodic state moved linearly by the change of u,
-    so that the response has less of a transient to settle.
+    Each call starts from the converged call (the uncontrolled trim first)
+    nearest in u, the first of equally near ones, so that the identification's
+    steps of one harmonic each start from u = 0. With ``sensitivity`` (a
+    :class:`Transfer`) its controls and periodic state are moved linearly by
+    the change of u, so that the response has less of a transient to settle;
+    every converged call corrects the sensitivities by Broyden's update
+    (:meth:`_secant`). The calls are deterministic for a given sequence of u.
     """
 
     def __init__(self, setup: RotorSetup, config: Config, trim: TrimResult,
@@ -173,17 +177,17 @@ class _Plant:
         self.setup, self.config, self.deadline = setup, config, deadline
         self.trim_config = _tolerances(config, tolerance)
         self.sensitivity = sensitivity
-        self.last = trim
-        self.last_u = np.zeros(2 * len(config.flap.harmonics))
+        self.converged = [(np.zeros(2 * len(config.flap.harmonics)), trim)]
         self.points: list[ControlledPoint] = []
 
     def __call__(self, u: np.ndarray) -> np.ndarray:
         u = np.array(u, dtype=float)
         s = with_flap(self.setup, u)
-        t = self.last
+        # from the converged call nearest in u (the first of equals)
+        last_u, t = min(self.converged, key=lambda p: float(np.sum((u - p[0]) ** 2)))
         controls, y0 = t.controls, t.revolution.y_end
+        du = u - last_u
         if self.sensitivity is not None:
-            du = u - self.last_u
             controls = Controls.from_array(controls.as_array() + self.sensitivity.controls @ du)
             y0 = y0 + self.sensitivity.state @ du
         try:
@@ -194,9 +198,26 @@ class _Plant:
             return np.full(N_OUTPUTS, np.nan)
         hub = hub_loads(s, trim.revolution, trim.controls)
         if trim.converged:
-            self.last, self.last_u = trim, u
+            if self.sensitivity is not None and du @ du > 0.0:
+                self._secant(du, t, trim)
+            self.converged.append((u, trim))
         self.points.append(ControlledPoint(u, s, trim, hub))
         return physical_output(s, hub, self.config)
+
+
+    def _secant(self, du: np.ndarray, before: TrimResult, after: TrimResult) -> None:
+        """Broyden's update of the state and control sensitivities from two converged calls.
+
+        The sensitivities that warm-start the calls are the baseline blade's;
+        each converged call corrects them along its step towards this blade's
+        own, so that later calls start nearer their periodic response.
+        """
+        s = self.sensitivity
+        dy = after.revolution.y_end - before.revolution.y_end
+        dc = after.controls.as_array() - before.controls.as_array()
+        n = du @ du
+        self.sensitivity = Transfer(s.T, s.state + np.outer(dy - s.state @ du, du) / n,
+                                    s.controls + np.outer(dc - s.controls @ du, du) / n)
 
 
 def _tolerances(config: Config, fraction: float) -> Config:
