@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from simulator.rotor.march import Revolution
 from simulator.rotor.setup import Controls, RotorSetup
@@ -62,22 +63,43 @@ def aero_root_loads(setup: RotorSetup, fz, fy, mx, w, v, dw, dv) -> np.ndarray:
     array (..., 6)
         F_X, F_Y, F_Z (N) and M_X, M_Y, M_Z (N m) about the rotation centre.
     """
-    cb, sb = math.cos(setup.precone), math.sin(setup.precone)
-    r = setup.r_a * setup.radius
-    tilt = fz * dw + fy * dv
-    # force fy y_p + fz z_p - tilt x_p and position r x_p + w z_p + v y_p, with the
-    # preconed axes x_p = (cb, 0, sb), y_p = (0, 1, 0), z_p = (-sb, 0, cb), by components
-    f_x = -sb * fz - cb * tilt
-    f_y = fy
-    f_z = cb * fz - sb * tilt
-    p_x = cb * r - sb * w
-    p_y = v
-    p_z = sb * r + cb * w
-    wq = setup.dr_a * setup.radius
-    # moment = position x force + mx x_p
-    parts = (f_x, f_y, f_z, p_y * f_z - p_z * f_y + cb * mx, p_z * f_x - p_x * f_z,
-             p_x * f_y - p_y * f_x + sb * mx)
-    return np.stack([part @ wq for part in parts], axis=-1)
+    shape = np.shape(fz)
+    n_a = shape[-1]
+    flat = [np.ascontiguousarray(a, dtype=float).reshape(-1, n_a)
+            for a in (fz, fy, mx, w, v, dw, dv)]
+    out = np.empty((flat[0].shape[0], 6))
+    _root_loads(*flat, setup.r_a * setup.radius, setup.dr_a * setup.radius,
+                math.cos(setup.precone), math.sin(setup.precone), out)
+    return out.reshape(shape[:-1] + (6,))
+
+
+@njit(cache=True)
+def _root_loads(fz, fy, mx, w, v, dw, dv, r, wq, cb, sb, out):
+    """:func:`aero_root_loads` of (N, n_a) section arrays into ``out`` (N, 6).
+
+    Force fy y_p + fz z_p - tilt x_p (tilt = fz w' + fy v') at the position
+    r x_p + w z_p + v y_p, with the preconed axes x_p = (cb, 0, sb), y_p =
+    (0, 1, 0), z_p = (-sb, 0, cb); moment = position x force + mx x_p;
+    integrated with the quadrature weights ``wq`` (m).
+    """
+    for j in range(fz.shape[0]):
+        fx_s = fy_s = fz_s = mx_s = my_s = mz_s = 0.0
+        for i in range(fz.shape[1]):
+            tilt = fz[j, i] * dw[j, i] + fy[j, i] * dv[j, i]
+            f_x = -sb * fz[j, i] - cb * tilt
+            f_y = fy[j, i]
+            f_z = cb * fz[j, i] - sb * tilt
+            p_x = cb * r[i] - sb * w[j, i]
+            p_y = v[j, i]
+            p_z = sb * r[i] + cb * w[j, i]
+            fx_s += wq[i] * f_x
+            fy_s += wq[i] * f_y
+            fz_s += wq[i] * f_z
+            mx_s += wq[i] * (p_y * f_z - p_z * f_y + cb * mx[j, i])
+            my_s += wq[i] * (p_z * f_x - p_x * f_z)
+            mz_s += wq[i] * (p_x * f_y - p_y * f_x + sb * mx[j, i])
+        out[j, 0], out[j, 1], out[j, 2] = fx_s, fy_s, fz_s
+        out[j, 3], out[j, 4], out[j, 5] = mx_s, my_s, mz_s
 
 
 def to_fixed(loads: np.ndarray, psi: np.ndarray) -> np.ndarray:
@@ -124,7 +146,7 @@ def mean_aero_hub_loads(setup: RotorSetup, rev: Revolution) -> np.ndarray:
     Inertial loads of a periodic motion have zero mean in the fixed frame, so
     these are the rotor's mean forces and moments for the trim.
     """
-    f = {k: rev.field(k) for k in ("fz", "fy", "mx", "w", "v", "dw", "dv")}
+    f = {k: getattr(rev.sections, k) for k in ("fz", "fy", "mx", "w", "v", "dw", "dv")}
     loads = aero_root_loads(setup, **f)
     psi_b = rev.psi[:, None] + setup.blade_phase[None, :]
     return to_fixed(loads, psi_b).sum(axis=1).mean(axis=0)
