@@ -325,7 +325,7 @@ def evaluate_detailed(design: dict | None = None, config=None, control=None,
             flap = _baseline_flap(config, deadline)
             base = None if flap is None else flap[1]
         if base is not None:
-            shift = _equivalent_twist(config, baseline_design()) - _equivalent_twist(config, design)
+            shift = _baseline_twist(config) - _equivalent_twist(config, design)
             c = base.controls
             start = replace(base, controls=replace(c, theta0=c.theta0 + shift))
             if design != baseline_design():
@@ -337,6 +337,17 @@ def evaluate_detailed(design: dict | None = None, config=None, control=None,
     if compile_s:
         timing["compile_s"] = compile_s
     return replace(result, timing=timing), details
+
+
+_BASELINE_TWISTS: dict[str, float] = {}
+
+
+def _baseline_twist(config: Config) -> float:
+    """:func:`_equivalent_twist` of the baseline under ``config`` (cached per process)."""
+    key = config.model_dump_json()
+    if key not in _BASELINE_TWISTS:
+        _BASELINE_TWISTS[key] = _equivalent_twist(config, baseline_design())
+    return _BASELINE_TWISTS[key]
 
 
 def _equivalent_twist(config: Config, design: dict) -> float:
