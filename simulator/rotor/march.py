@@ -16,6 +16,7 @@ response by Newton shooting over whole revolutions (:func:`shoot`);
 
 import math
 import time
+import weakref
 from dataclasses import dataclass
 
 import numba
@@ -238,6 +239,11 @@ def periodicity_error(setup: RotorSetup, rev: Revolution) -> float:
     return float(np.abs(rev.y_end[L.q:L.aero] - rev.y_start[L.q:L.aero]).max()) / scale
 
 
+#: the compiled march of each live setup by the kind of its state array
+#: (:func:`_compiled_march`; an entry goes with its setup)
+_COMPILED: dict[int, dict] = {}
+
+
 def _compiled_march(setup: RotorSetup, args: tuple):
     """The compiled march for the types of ``args`` (the dispatcher if there is none yet).
 
@@ -246,17 +252,21 @@ def _compiled_march(setup: RotorSetup, args: tuple):
     passage's march. Their types do not change for one setup (the controls
     are always floats, :func:`simulator.rotor.setup.pitch_inputs`), so the
     compiled overload is looked up once per setup and kind of state array
-    (``setup.compiled_march``) and called directly.
+    and called directly.
     """
     y0 = args[0]
     key = (y0.dtype, y0.ndim, y0.flags.c_contiguous, y0.flags.writeable)
-    entry = setup.compiled_march.get(key)
+    entries = _COMPILED.get(id(setup))
+    if entries is None:
+        entries = _COMPILED[id(setup)] = {}
+        weakref.finalize(setup, _COMPILED.pop, id(setup), None)
+    entry = entries.get(key)
     if entry is None:
         signature = tuple(numba.typeof(a) for a in args)
         compiled = kernels.march.overloads.get(signature)
         if compiled is None:  # not compiled for these types yet: the dispatcher compiles it
             return kernels.march
-        entry = setup.compiled_march[key] = compiled.entry_point
+        entry = entries[key] = compiled.entry_point
     return entry
 
 

@@ -170,9 +170,6 @@ class RotorSetup:
     layout: StateLayout = field(init=False, repr=False)
     kernel: RotorKernel = field(init=False, repr=False)
     inflow_kernel: InflowKernel = field(init=False, repr=False)
-    #: the compiled march for this setup's records by the types of the other
-    #: arguments, filled by the marches (:func:`simulator.rotor.march.march_revolution`)
-    compiled_march: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         n_aero = section_aero.n_states(self.dynamic_stall, self.unsteady)
