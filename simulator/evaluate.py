@@ -13,9 +13,9 @@ the baseline blade under the same configuration (controls and periodic
 state), computed once per process and configuration (:func:`baseline_start`),
 the collective shifted by the difference of the thrust-weighted pretwist;
 its transition matrices and trim Jacobian are taken again on the design's
-own blade (with the baseline's Jacobian the first Newton step of most
-random designs made the residual worse, and the trim then took the
-Jacobian again anyway: median 22 revolutions against 17 on ten random
+own blade (with the baseline's Jacobian a Newton step of most random
+designs raised the residual, and the trim then took the Jacobian again
+anyway: median 22 revolutions against 17 on ten random
 designs, docs/response.md). A caller can pass another nearby design's trim
 instead (:func:`warm_start` and ``start=``), which changes the result within
 the trim and periodicity tolerances.
