@@ -103,6 +103,12 @@ def tail_rotor_thrust(config: Config, theta_tail: float) -> float:
     return flight.air_density * math.pi * fus.tail_radius**2 * tip**2 * ct
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors (np.cross takes some 50 us for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def equilibrium_residual(config: Config, controls: Controls, rotor_loads: np.ndarray) -> np.ndarray:
     """The six equilibrium residuals of the helicopter, non-dimensional (C_T units).
 
@@ -137,8 +143,8 @@ def equilibrium_residual(config: Config, controls: Controls, rotor_loads: np.nda
     p_fa = np.array([fus.x_fa, 0.0, -fus.z_fa]) * R
     p_tr = np.array([fus.tail_arm, 0.0, fus.tail_height]) * R
     force = f_rotor + f_drag + f_weight + f_tail
-    moment = (m_rotor + np.cross(-p_cg, f_rotor) + np.cross(p_fa - p_cg, f_drag)
-              + np.cross(p_tr - p_cg, f_tail))
+    moment = (m_rotor + _cross(-p_cg, f_rotor) + _cross(p_fa - p_cg, f_drag)
+              + _cross(p_tr - p_cg, f_tail))
     f_scale = rho * area * tip**2
     return np.concatenate([force / f_scale, moment / (f_scale * R)])
 
