@@ -89,10 +89,15 @@ def ip_ratio(config: Config, design: dict) -> float:
     return ip / ip0
 
 
-def cheap_constraints(modal: ModalModel, config: Config, design: dict) -> dict[str, float]:
-    """All cheap constraints of ``design``: frequencies, resonance and autorotation (Eq. 7)."""
+def cheap_constraints(modal: ModalModel, config: Config, design: dict,
+                      ratio: float | None = None) -> dict[str, float]:
+    """All cheap constraints of ``design``: frequencies, resonance and autorotation (Eq. 7).
+
+    ``ratio`` is :func:`ip_ratio` of the design when the caller has it already.
+    """
     g = frequency_constraints(modal, config)
-    g["autorotation"] = 1.0 - ip_ratio(config, design) / config.constraints.ip_ratio_min
+    ratio = ip_ratio(config, design) if ratio is None else ratio
+    g["autorotation"] = 1.0 - ratio / config.constraints.ip_ratio_min
     return g
 
 

@@ -319,20 +319,19 @@ def evaluate_detailed(design: dict | None = None, config=None, control=None,
     compile_s = _compile_kernels(config)
     t0 = time.monotonic()
     deadline = t0 + config.numerics.time_limit_s
+    from_baseline = False
     if start is None and (design != baseline_design() or w_alpha is not None):
         base = baseline_start(config, deadline)
         if w_alpha is not None and base is not None:
             flap = _baseline_flap(config, deadline)
             base = None if flap is None else flap[1]
         if base is not None:
-            shift = _baseline_twist(config) - _equivalent_twist(config, design)
-            c = base.controls
-            start = replace(base, controls=replace(c, theta0=c.theta0 + shift))
+            start, from_baseline = base, True
             if design != baseline_design():
                 # the transition matrices, the trim Jacobian and the state sensitivity
                 # are the baseline blade's own: another blade takes them again
                 start = replace(start, monodromy=None, jacobian=None, sensitivity=None)
-    result, details = _evaluate(design, config, start, deadline, w_alpha)
+    result, details = _evaluate(design, config, start, deadline, w_alpha, from_baseline)
     timing = {"wall_s": time.monotonic() - t0}
     if compile_s:
         timing["compile_s"] = compile_s
@@ -346,19 +345,20 @@ def _baseline_twist(config: Config) -> float:
     """:func:`_equivalent_twist` of the baseline under ``config`` (cached per process)."""
     key = config.model_dump_json()
     if key not in _BASELINE_TWISTS:
-        _BASELINE_TWISTS[key] = _equivalent_twist(config, baseline_design())
+        _BASELINE_TWISTS[key] = _equivalent_twist(config, blade_properties(config,
+                                                                           baseline_design()))
     return _BASELINE_TWISTS[key]
 
 
-def _equivalent_twist(config: Config, design: dict) -> float:
+def _equivalent_twist(config: Config, props) -> float:
     """Thrust-weighted pretwist 3 int theta r^2 dr / (1 - x_c^3) over the lifting span, rad.
 
     Blade-element thrust grows with int theta r^2 dr (Johnson 1980, sec. 2.4):
     a design starting from the baseline's trim has its collective shifted by
     the difference, so that it does not start deep in stall (or far below
-    the thrust) when its twist differs.
+    the thrust) when its twist differs. ``props`` are the blade's
+    :class:`~simulator.structure.blade.BladeProperties`.
     """
-    props = blade_properties(config, design)
     cut = config.rotor.root_cutout
     x = np.linspace(cut, 1.0, 201)
     tw = props.at("twist", x * config.rotor.radius)
@@ -366,7 +366,10 @@ def _equivalent_twist(config: Config, design: dict) -> float:
 
 
 def _evaluate(design: dict, config: Config, start: TrimStart | None,
-              deadline: float, w_alpha: float | None = None) -> tuple[Result, Details]:
+              deadline: float, w_alpha: float | None = None,
+              from_baseline: bool = False) -> tuple[Result, Details]:
+    """The evaluation behind :func:`evaluate_detailed`; ``from_baseline``: ``start`` is
+    the baseline's trim, its collective to be shifted by the pretwist difference."""
     t0 = time.monotonic()
     modal = setup = trim = hub = stress = wake = None
     free_wake = config.models.inflow == "free-wake"
@@ -376,9 +379,14 @@ def _evaluate(design: dict, config: Config, start: TrimStart | None,
     out: dict = {"converged": False}
     try:
         modal = blade_modes(config, design)
+        if from_baseline and start is not None:
+            shift = _baseline_twist(config) - _equivalent_twist(config, modal.properties)
+            c = start.controls
+            start = replace(start, controls=replace(c, theta0=c.theta0 + shift))
         out["frequencies"] = _frequencies(modal)
-        out["constraints"] = dict(cheap_constraints(modal, config, design))
-        out["autorotation"] = {"Ip_ratio": ip_ratio(config, design)}
+        ratio = ip_ratio(config, design)
+        out["constraints"] = dict(cheap_constraints(modal, config, design, ratio))
+        out["autorotation"] = {"Ip_ratio": ratio}
         stab = stability(config, design, modal)
         out["stability"] = _stability_dict(stab)
         out["constraints"]["hover_stability"] = stab.constraint(config.constraints.damping_margin)
