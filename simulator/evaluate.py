@@ -101,7 +101,8 @@ def baseline_start(config: Config, deadline: float | None = None) -> TrimStart |
     """The baseline blade's trim under ``config`` (cached per process; None if it fails).
 
     Its Jacobian is computed again at the converged trim, so that it is
-    accurate for nearby designs. ``deadline`` (``time.monotonic()``) bounds
+    accurate for the same blade's flap-equipped trim (:func:`baseline_transfer`;
+    other blades take their own). ``deadline`` (``time.monotonic()``) bounds
     the computation, by default ``[numerics] time_limit_s`` from now.
     """
     key = config.model_dump_json()
