@@ -16,8 +16,10 @@ response by Newton shooting over whole revolutions (:func:`shoot`);
 
 import math
 import time
+import weakref
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from simulator.rotor import kernels
@@ -237,12 +239,43 @@ def periodicity_error(setup: RotorSetup, rev: Revolution) -> float:
     return float(np.abs(rev.y_end[L.q:L.aero] - rev.y_start[L.q:L.aero]).max()) / scale
 
 
+#: the compiled march of each live setup by the kind of its state array
+#: (:func:`_compiled_march`; an entry goes with its setup)
+_COMPILED: dict[int, dict] = {}
+
+
+def _compiled_march(setup: RotorSetup, args: tuple):
+    """The compiled march for the types of ``args`` (the dispatcher if there is none yet).
+
+    Numba's dispatcher types every argument of every call, and the setup's
+    records hold some fifty arrays: 0.45 ms a call, a tenth of a blade
+    passage's march. Their types do not change for one setup (the controls
+    are always floats, :func:`simulator.rotor.setup.pitch_inputs`), so the
+    compiled overload is looked up once per setup and kind of state array
+    and called directly.
+    """
+    y0 = args[0]
+    key = (y0.dtype, y0.ndim, y0.flags.c_contiguous, y0.flags.writeable)
+    entries = _COMPILED.get(id(setup))
+    if entries is None:
+        entries = _COMPILED[id(setup)] = {}
+        weakref.finalize(setup, _COMPILED.pop, id(setup), None)
+    entry = entries.get(key)
+    if entry is None:
+        signature = tuple(numba.typeof(a) for a in args)
+        compiled = kernels.march.overloads.get(signature)
+        if compiled is None:  # not compiled for these types yet: the dispatcher compiles it
+            return kernels.march
+        entry = entries[key] = compiled.entry_point
+    return entry
+
+
 def _march(setup, y0: np.ndarray, steps: int, controls) -> tuple[np.ndarray, np.ndarray]:
     """``steps`` azimuth steps of the compiled march from ``y0``: the end state and the
     recorded sections; :class:`Diverged` if the response blew up on the way."""
-    y, record, done = kernels.march(y0, steps, setup.steps_per_rev, setup.substeps,
-                                    setup.kernel, pitch_inputs(setup, controls),
-                                    setup.inflow_kernel, setup.layout)
+    args = (y0, steps, setup.steps_per_rev, setup.substeps, setup.kernel,
+            pitch_inputs(setup, controls), setup.inflow_kernel, setup.layout)
+    y, record, done = _compiled_march(setup, args)(*args)
     if done < steps:
         raise Diverged("the response diverged")
     return y, record
