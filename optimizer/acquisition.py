@@ -5,7 +5,15 @@ All functions are vectorized over designs and take the kriging predictor
 """
 
 import numpy as np
-from scipy.stats import norm
+from scipy.special import ndtr
+
+_SQRT_2PI = np.sqrt(2.0 * np.pi)
+
+
+def _normal_pdf(u):
+    """Standard normal density (the expression of scipy.stats.norm.pdf, without its
+    argument checking, which cost most of an infill search's time)."""
+    return np.exp(-(u**2) / 2.0) / _SQRT_2PI
 
 
 def _improvement_terms(y, s, f_min):
@@ -14,8 +22,8 @@ def _improvement_terms(y, s, f_min):
     positive = s > 0.0
     s_safe = np.where(positive, s, 1.0)
     u = (f_min - y) / s_safe
-    chi1 = (f_min - y) * norm.cdf(u)
-    chi2 = s_safe * norm.pdf(u)
+    chi1 = (f_min - y) * ndtr(u)
+    chi2 = s_safe * _normal_pdf(u)
     return positive, chi1, chi2
 
 
@@ -71,7 +79,7 @@ def probability_of_feasibility(g, s) -> np.ndarray:
     g = np.atleast_2d(np.asarray(g, dtype=float))
     s = np.atleast_2d(np.asarray(s, dtype=float))
     positive = s > 0.0
-    p = np.where(positive, norm.cdf(-g / np.where(positive, s, 1.0)), (g <= 0.0).astype(float))
+    p = np.where(positive, ndtr(-g / np.where(positive, s, 1.0)), (g <= 0.0).astype(float))
     return np.prod(p, axis=1)
 
 
@@ -81,7 +89,7 @@ def _partial_expectation(c, y, s) -> np.ndarray:
     s_safe = np.where(positive, s, 1.0)
     with np.errstate(invalid="ignore"):
         u = (c - y) / s_safe
-        value = (c - y) * norm.cdf(u) + s_safe * norm.pdf(u)
+        value = (c - y) * ndtr(u) + s_safe * _normal_pdf(u)
     value = np.where(np.isneginf(c), 0.0, np.where(np.isposinf(c), np.inf, value))
     return np.where(positive, value, np.maximum(c - y, 0.0))
 

@@ -744,7 +744,8 @@ class EGO:
                 generations=self.generations,
             )
             picked = select_batch(
-                candidates, q, scorer, excluded, rng, cheap_g, self.min_distance
+                candidates, q, scorer, excluded, rng, cheap_g, self.min_distance,
+                monotone=not any(cmodels),
             )
         else:
             w = self.w

@@ -207,6 +207,8 @@ def select_batch(
     rng: np.random.Generator,
     cheap_g: CheapG = None,
     min_distance: float = 1e-3,
+    monotone: bool = False,
+    chunk: int = 128,
 ) -> np.ndarray:
     """Pick ``q`` distinct designs greedily among ``candidates``.
 
@@ -223,6 +225,16 @@ def select_batch(
         Evaluated and pending designs; no pick comes within ``min_distance``.
     rng, cheap_g, min_distance
         As in :func:`ga_candidates`; distance in unit-cube units.
+    monotone : bool
+        The criterion never rises when the models believe one more design
+        (true of the expected improvement and of the expected hypervolume
+        improvement without modelled constraints: the believer leaves the
+        predictor unchanged, shrinks the standard errors, and both criteria
+        are non-decreasing in them). Then a candidate's score before a pick
+        bounds its score after, and each pick rescores only the candidates
+        whose bound can still beat the best rescored one, in chunks of
+        ``chunk`` ("lazy greedy", Minoux 1978): the same batch at a fraction
+        of the cost.
 
     Returns
     -------
@@ -233,16 +245,32 @@ def select_batch(
     dim = candidates.shape[1]
     candidates = candidates[cheap_feasible(cheap_g, candidates)]
     picked = np.empty((0, dim))
+    bound = None
     for _ in range(q):
         score = scorer(picked)
         ref = np.vstack([excluded, picked])
-        pool = candidates[_far_enough(candidates, ref, min_distance)]
-        if pool.shape[0] == 0:
+        keep = _far_enough(candidates, ref, min_distance)
+        candidates = candidates[keep]
+        if candidates.shape[0] == 0:
             u = space_filling(1, dim, rng, ref, cheap_g)[0]
         else:
-            values = score(pool)
-            j = int(np.argmax(values))
-            u = _refine(pool[j], values[j], score, rng, cheap_g, ref, min_distance)
+            if not monotone or bound is None:
+                bound = score(candidates)
+                j = int(np.argmax(bound))
+            else:
+                bound = bound[keep]
+                order = np.argsort(-bound, kind="stable")
+                best_j, best = -1, -np.inf
+                for start in range(0, order.size, chunk):
+                    idx = order[start : start + chunk]
+                    bound[idx] = score(candidates[idx])
+                    k = int(np.argmax(bound[idx]))
+                    if bound[idx[k]] > best:
+                        best_j, best = int(idx[k]), float(bound[idx[k]])
+                    if start + chunk >= order.size or best >= bound[order[start + chunk]]:
+                        break
+                j = best_j
+            u = _refine(candidates[j], bound[j], score, rng, cheap_g, ref, min_distance)
         picked = np.vstack([picked, u])
     return picked
 
