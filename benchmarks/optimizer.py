@@ -21,6 +21,9 @@ Prints a markdown table and the same numbers as JSON, in one run:
    paper's rules.
 4. Overhead: fit the surrogate and propose a batch of 8 at n = 500, d = 16;
    the trust report at the same size.
+5. Ask speed of the asynchronous service: CPU time of an EHVI ask of 8, 16
+   and 24 designs on ZDT1 (6 variables) at about 100 told designs, asked as
+   the service asks (a new EGO told every evaluation, with designs pending).
 
 Usage::
 
@@ -409,6 +412,45 @@ def overhead(args):
     }
 
 
+def ask_speed(args):
+    """CPU seconds of a two-objective (EHVI) ask of q designs at n told, the service's way.
+
+    A serial run of ZDT1 to ``n + 8`` evaluations provides the data and warms the
+    hyperparameter chain as the service's process has it warm; each timed ask is
+    a new EGO told the first ``n - k`` evaluations (k = 0, 1, 2: three states)
+    with the next 4 designs pending, so no memoized answer is reused.
+    """
+    p = problems.get("zdt1", dim=args.zdt_dim)
+    n = args.ask_n
+    ego = EGO(p.space, n_objectives=2, batch_size=4, seed=0, n_initial=args.zdt_initial,
+              population=args.population, generations=args.generations)
+    X = ego.initial_design()
+    ego.tell(X, p(X))
+    while ego.X.shape[0] < n + 8:
+        X = ego.ask()
+        ego.tell(X, p(X))
+    X, Y = ego.X, ego.Y
+    out = {"problem": "zdt1", "d": p.dim, "n": n, "pending": 4, "asks": {}}
+    for q in args.ask_sizes:
+        cpu, wall = [], []
+        for k in range(3):
+            e = EGO(p.space, n_objectives=2, batch_size=4, seed=0, n_initial=args.zdt_initial,
+                    population=args.population, generations=args.generations)
+            e.tell(X[: n - k], Y[: n - k])
+            t, c = time.perf_counter(), time.process_time()
+            e.ask(n=q, pending=X[n - k : n - k + 4])
+            cpu.append(time.process_time() - c)
+            wall.append(time.perf_counter() - t)
+        out["asks"][str(q)] = {
+            "cpu_seconds": cpu,
+            "median_cpu_seconds": float(np.median(cpu)),
+            "median_cpu_ms_per_design": 1e3 * float(np.median(cpu)) / q,
+            "median_wall_seconds": float(np.median(wall)),
+        }
+    print(f"# ask speed: {json.dumps(out)}", file=sys.stderr)
+    return out
+
+
 def _fmt(x, digits=1):
     if x is None:
         return "-"
@@ -511,6 +553,18 @@ def markdown(result):
             f"{o['median_cpu_seconds_fit_and_ask']:.2f} "
             f"| {o['seconds_rebuild_and_ask_same_process']:.2f} "
             f"| {o['seconds_first_ask_after_restart']:.2f} | {o['seconds_trust_report']:.2f} |",
+            "",
+        ]
+    if result.get("ask_speed"):
+        a = result["ask_speed"]
+        lines += [
+            f"| EHVI ask, {a['problem']}, d = {a['d']}, n = {a['n']}, {a['pending']} pending "
+            "| CPU s (median of 3) | CPU ms per design | wall s |",
+            "|---|---|---|---|",
+        ] + [
+            f"| {q} designs | {r['median_cpu_seconds']:.2f} | {r['median_cpu_ms_per_design']:.0f} "
+            f"| {r['median_wall_seconds']:.2f} |"
+            for q, r in a["asks"].items()
         ]
     return "\n".join(lines)
 
@@ -542,11 +596,14 @@ def main(argv=None):
     ap.add_argument("--zdt-batch", type=int, default=4)
     ap.add_argument("--nsga2-pop", type=int, default=20)
     ap.add_argument("--overhead-n", type=int, default=500)
+    ap.add_argument("--ask-n", type=int, default=100, help="told designs of the ask-speed part")
+    ap.add_argument("--ask-sizes", type=int, nargs="*", default=[8, 16, 24])
     ap.add_argument(
         "--skip",
         nargs="*",
         default=["smt-hartmann6"],
-        help="parts to skip: single, multi, stopping, overhead, smt, smt-<problem>, botorch",
+        help="parts to skip: single, multi, stopping, overhead, ask, smt, smt-<problem>, "
+        "botorch",
     )
     args = ap.parse_args(argv)
     result = {"args": vars(args)}
@@ -558,6 +615,8 @@ def main(argv=None):
         result["stopping"] = stopping(args)
     if "overhead" not in args.skip:
         result["overhead"] = overhead(args)
+    if "ask" not in args.skip:
+        result["ask_speed"] = ask_speed(args)
     print(markdown(result))
     print()
     print(json.dumps(result, indent=1))
