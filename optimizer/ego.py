@@ -60,7 +60,7 @@ from optimizer.infill import (
     select_spread,
     space_filling,
 )
-from optimizer.kriging import Kriging
+from optimizer.kriging import Kriging, scaled_distance
 from optimizer.pareto import non_dominated
 from optimizer.space import DesignSpace
 from optimizer.trust import SurrogateTrust, model_trust
@@ -74,6 +74,11 @@ RESTART_LIMIT, N_RESTARTS = 150, 2
 INFILL = ("ehvi", "pareto-weif")
 #: Stopping rules.
 STOPPING = ("learned", "paper", "budget")
+#: Basin restart (one objective): a region has stagnated when its best value
+#: improved by less than ``stop_tolerance`` of the objective's range over this
+#: many iterations per design variable; basins by hill-valley clustering, with
+#: this many interior points per test and candidate links per design.
+STAGNATION_ITERATIONS, HILL_VALLEY_POINTS, HILL_VALLEY_LINKS = 2, 5, 3
 #: Hypervolume reference of the infill: the front's nadir plus this share of its range.
 REFERENCE_MARGIN = 0.1
 
@@ -202,6 +207,7 @@ class EGO:
         min_distance: float = 1e-3,
         nugget: float = 1e-6,
         objective_transform: Callable[[np.ndarray], np.ndarray] | None = None,
+        basin_restart: bool = True,
     ):
         if n_objectives not in (1, 2):
             raise ValueError("n_objectives must be 1 or 2")
@@ -233,6 +239,7 @@ class EGO:
         self.min_distance = min_distance
         self.nugget = nugget
         self.objective_transform = objective_transform
+        self.basin_restart = bool(basin_restart)
         d = space.dim
         self._X = np.empty((0, d))
         self._U = np.empty((0, d))
@@ -460,6 +467,7 @@ class EGO:
             self.seed, self.n_initial, self.batch_size, self.objective_weight, self.infill,
             self.weights, self.population, self.generations, self.min_distance, self.nugget,
             _name(self.objective_transform), _name(self.cheap_constraints),
+            self.basin_restart, self.stop_tolerance,
         )
 
     def _state_key(self, c: int) -> bytes:
@@ -637,7 +645,13 @@ class EGO:
         return self._U[np.isfinite(values)]
 
     def _search_single(self, models, cmodels, P, q, excluded, rng, cheap_g, pf):
-        """WEIF x PF by a GA, batch by distinct optima under the kriging believer."""
+        """WEIF x PF by a GA, batch by distinct optima under the kriging believer.
+
+        With ``basin_restart`` the search leaves out the basins that have
+        stagnated (:meth:`_set_aside`) and measures the WEIF over the best value
+        outside them.
+        """
+        d = self.space.dim
         feasible = self.feasible
         values = self._modelled(self._targets()[0][1])
         usable = feasible & np.isfinite(values)
@@ -648,21 +662,36 @@ class EGO:
         else:
             f_min, span = None, 0.0
         w = self.w
+        outside, f_ref, region = None, f_min, usable
+        if self.basin_restart and f_min is not None:
+            members = self._set_aside(models[0], values, usable)
+            rest = usable & ~members
+            if members.any() and rest.any():
+                scale = np.exp(models[0].theta_)
+                told = self._U / scale
+
+                def outside(U):
+                    nearest = np.argmin(scaled_distance(U / scale, told), axis=1)
+                    return ~members[nearest]
+
+                region, f_ref = rest, float(np.min(values[rest]))
 
         def criterion(model, cmodels_now):
             def score(U):
                 feas = pf(cmodels_now, U)
-                if f_min is None:
+                if f_ref is None:
                     return feas
                 y, s = model.predict(U)
-                value = np.maximum(weighted_expected_improvement(y, s, f_min, w), 0.0) * feas
+                value = np.maximum(weighted_expected_improvement(y, s, f_ref, w), 0.0) * feas
                 # Where the WEIF underflows to 0 (far from any improvement) rank by the
-                # standardized improvement u = (f_min - y) / s instead, which orders the
+                # standardized improvement u = (f_ref - y) / s instead, which orders the
                 # expected improvement in that limit: a negative value increasing in u
                 # and in the probability of feasibility, below every positive WEIF.
-                u = (f_min - y) / np.maximum(s, 1e-300)
+                u = (f_ref - y) / np.maximum(s, 1e-300)
                 below = (u / (1.0 + np.abs(u)) - 1.0) * (2.0 - feas)
-                return np.where(value > 0.0, value, below)
+                value = np.where(value > 0.0, value, below)
+                # inside a basin set aside: below every value outside (which exceed -4)
+                return value if outside is None else np.where(outside(U), value, -5.0)
 
             return score
 
@@ -670,12 +699,14 @@ class EGO:
             cm = [m.believe(picked) if m else None for m in cmodels]
             return criterion(models[0].believe(picked), cm)
 
-        order = np.argsort(values[feasible]) if feasible.any() else None
-        seeds = self._seeds(feasible, values)
-        seeds = seeds[order[:5]] if order is not None else seeds[:5]
+        if region.any():
+            idx = np.flatnonzero(region)
+            seeds = self._U[idx[np.argsort(values[idx], kind="stable")[:5]]]
+        else:
+            seeds = self._seeds(feasible, values)[:5]
         candidates = ga_candidates(
-            scorer(np.empty((0, self.space.dim))),
-            self.space.dim,
+            scorer(np.empty((0, d))),
+            d,
             rng,
             cheap_g,
             seeds=seeds,
@@ -689,6 +720,86 @@ class EGO:
         y, s = models[0].predict(C)
         ei = expected_improvement(y, s, f_min) * pf(cmodels, C)
         return picked, float(np.max(ei)) / span if span > 0 else np.inf
+
+    def _set_aside(self, model, values, usable) -> np.ndarray:
+        """Mask of the told designs in basins that stagnated.
+
+        EI judges improvement over the best value found, so once the
+        incumbent's basin is exhausted it sees nothing anywhere else unless the
+        model already predicts values below that best: a run whose initial
+        design was lowest in a deceptive basin stays there (Jones 2001
+        discusses this failure of EI with maximum-likelihood length scales),
+        while the model near that basin's bottom keeps promising improvements
+        of a millionth of the range. A basin is therefore set aside once the
+        best value of the region searched improved by less than
+        ``stop_tolerance`` of the objective's range over the last
+        ``STAGNATION_ITERATIONS`` x d iterations, and the search goes on where
+        the nearest told design (in length scales) is in no basin set aside,
+        with the WEIF over the best value there, so the next-best basin is
+        exploited as the first one was (a restart in the manner of
+        trust-region methods that restart once their region has converged,
+        Eriksson et al. 2019). Each region is searched for that many
+        iterations before it can be set aside in turn.
+
+        The basins are those of hill-valley clustering (Maree et al. 2018):
+        every told design is linked to the nearest of its ``HILL_VALLEY_LINKS``
+        nearest better designs (in length scales) with which it passes the
+        hill-valley test on the kriging predictor (Ursem 1999: no point of the
+        segment between them, here ``HILL_VALLEY_POINTS`` interior points, is
+        predicted above the worse of the two, by more than ``stop_tolerance``
+        of the range); a basin is a tree of these links, and the set-aside
+        basin is the tree of the region's best design.
+
+        The basins are found by replaying the iterations told so far, so they
+        are a pure function of the told data (and of the current length
+        scales).
+        """
+        d = self.space.dim
+        window = STAGNATION_ITERATIONS * d * self.batch_size
+        inside = np.zeros(values.size, dtype=bool)
+        root = None
+        region_start = self.n_initial
+        for c in self._iteration_starts():
+            if c - region_start < window:
+                continue
+            ok = usable[:c] & ~inside[:c]
+            before = ok.copy()
+            before[c - window :] = False
+            if not before.any():
+                continue
+            span = float(np.ptp(values[:c][usable[:c]]))
+            best = int(np.flatnonzero(ok)[np.argmin(values[:c][ok])])
+            if float(np.min(values[:c][before])) - values[best] < self.stop_tolerance * span:
+                if root is None:
+                    root = self._hill_valley_roots(model, values, usable, span)
+                inside |= usable & (root == root[best])
+                region_start = c
+        return inside
+
+    def _hill_valley_roots(self, model, values, usable, span) -> np.ndarray:
+        """Root (best design) of every usable told design's hill-valley basin; -1 if unusable."""
+        d = self.space.dim
+        idx = np.flatnonzero(usable)
+        idx = idx[np.argsort(values[idx], kind="stable")]
+        scale = np.exp(model.theta_)
+        U = self._U[idx] / scale
+        dist = scaled_distance(U, U)
+        t = np.arange(1, HILL_VALLEY_POINTS + 1) / (HILL_VALLEY_POINTS + 1)
+        parent = np.arange(idx.size)
+        for j in range(1, idx.size):
+            better = np.argsort(dist[j, :j], kind="stable")[:HILL_VALLEY_LINKS]
+            a, b = self._U[idx[j]], self._U[idx[better]]
+            segment = a + t[None, :, None] * (b - a)[:, None, :]
+            mean = model.predict(segment.reshape(-1, d))[0].reshape(better.size, t.size)
+            passed = np.max(mean, axis=1) <= values[idx[j]] + self.stop_tolerance * span
+            if passed.any():
+                parent[j] = better[int(np.argmax(passed))]
+        root = parent.copy()
+        for j in range(idx.size):
+            root[j] = root[parent[j]]
+        out = np.full(values.size, -1)
+        out[idx] = idx[root]
+        return out
 
     def _front(self, models, P) -> np.ndarray:
         """Modelled objectives of the feasible told designs and the believed pending ones."""

@@ -33,7 +33,8 @@ LENGTH_SCALE_START = 0.5
 SQRT5 = np.sqrt(5.0)
 
 
-def _scaled_distance(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+def scaled_distance(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Euclidean distances between the rows of A and of B (already divided by the length scales)."""
     d2 = np.sum(A**2, axis=1)[:, None] + np.sum(B**2, axis=1)[None, :] - 2.0 * A @ B.T
     return np.sqrt(np.maximum(d2, 0.0))
 
@@ -61,7 +62,7 @@ class Kriging:
     def _factor(self, U: np.ndarray, log_l: np.ndarray):
         """Cholesky factor of the correlation matrix, or None if not positive definite."""
         Xs = U / np.exp(log_l)
-        r = _scaled_distance(Xs, Xs)
+        r = scaled_distance(Xs, Xs)
         R = matern52(r)
         R[np.diag_indices_from(R)] += self.nugget
         try:
@@ -182,7 +183,7 @@ class Kriging:
             In the response's units.
         """
         Xs = np.asarray(U, dtype=float) / np.exp(self.theta_)
-        r = matern52(_scaled_distance(Xs, self.U_ / np.exp(self.theta_)))
+        r = matern52(scaled_distance(Xs, self.U_ / np.exp(self.theta_)))
         mean = self.mu_ + r @ self.alpha_
         v = solve_triangular(self.L_, r.T, lower=True, check_finite=False)
         trend = (1.0 - r @ self.rho_) ** 2 / self.rho_.sum()

@@ -297,3 +297,38 @@ def test_ehvi_spreads_the_batch_along_the_zdt1_front():
     assert f1.min() < 0.05 and f1.max() > 0.9
     g = 1 + 9 * np.mean(res.pareto_X[:, 1:], axis=1)
     assert np.median(g) < 1.01
+
+
+def _two_wells(X):
+    """A broad well of depth 1 at (0.3, 0.3), a narrow one of depth 1.3 at (0.8, 0.8)
+    and a hill of height 0.5 between them."""
+    a = np.sum((X - 0.3) ** 2, axis=1)
+    b = np.sum((X - 0.8) ** 2, axis=1)
+    c = np.sum((X - 0.55) ** 2, axis=1)
+    return -np.exp(-a / 0.02) - 1.3 * np.exp(-b / 0.005) + 0.5 * np.exp(-c / 0.01)
+
+
+def test_a_stagnated_basin_is_set_aside_and_the_search_goes_elsewhere():
+    space = DesignSpace(names=["x", "y"], lower=[0, 0], upper=[1, 1])
+    rng = np.random.default_rng(1)
+    # an initial design that never sees the deep well: most of it in the broad well's
+    # basin, one design on the hill and three beyond it
+    X0 = np.vstack(
+        [0.45 * rng.random((6, 2)), [[0.55, 0.55], [0.75, 0.95], [0.95, 0.7], [0.9, 0.9]]]
+    )
+    # then iterations of one design at and around the broad well's bottom: the best
+    # value stays -1 from the first of them on
+    X1 = np.vstack([[0.3, 0.3], 0.3 + 0.02 * rng.standard_normal((4, 2))])
+    ego = EGO(space, batch_size=1, seed=0, n_initial=10, **SMALL)
+    ego.tell(X0, _two_wells(X0))
+    ego.tell(X1[:-1], _two_wells(X1[:-1]))
+    # the window is 2 iterations per variable: 4 iterations, the first of which improved
+    assert not ego._set_aside(ego._models()[0][0], ego.Y[:, 0], ego.feasible).any()
+    ego.tell(X1[-1:], _two_wells(X1[-1:]))
+    model = ego._models()[0][0]
+    members = ego._set_aside(model, ego.Y[:, 0], ego.feasible)
+    assert members[10:].all() and not members[7:10].any()
+    u = space.to_unit(ego.ask())
+    scale = np.exp(model.theta_)
+    nearest = np.argmin(np.linalg.norm((space.to_unit(ego.X) - u) / scale, axis=1))
+    assert not members[nearest]
