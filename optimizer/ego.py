@@ -38,6 +38,11 @@ non-dominated set. Stopping rules (``stopping``):
   of ``stop_patience`` consecutive iterations;
 - ``"paper"``: an iteration at w = 0.8 failed to improve;
 - ``"budget"``: never (the caller stops at its budget).
+
+Basin restart (one objective, ``basin_restart=True``): once the best value has
+stagnated for 2 d iterations, its basin (hill-valley clustering of the told
+designs) is set aside and the search goes on in the next-best basin; see
+``EGO._set_aside``.
 """
 
 import hashlib
@@ -75,8 +80,8 @@ INFILL = ("ehvi", "pareto-weif")
 #: Stopping rules.
 STOPPING = ("learned", "paper", "budget")
 #: Basin restart (one objective): a region has stagnated when its best value
-#: improved by less than ``stop_tolerance`` of the objective's range over this
-#: many iterations per design variable; basins by hill-valley clustering, with
+#: improved by less than ``stop_tolerance`` of its magnitude over this many
+#: iterations per design variable; basins by hill-valley clustering, with
 #: this many interior points per test and candidate links per design.
 STAGNATION_ITERATIONS, HILL_VALLEY_POINTS, HILL_VALLEY_LINKS = 2, 5, 3
 #: Hypervolume reference of the infill: the front's nadir plus this share of its range.
@@ -178,6 +183,9 @@ class EGO:
         evaluated, pending or other proposed design.
     nugget : float
         Kriging nugget in standardized output units.
+    basin_restart : bool
+        One objective: set aside a basin whose best value stagnated and search
+        the next-best one (default True); see :meth:`_set_aside`.
     objective_transform : callable, optional
         Monotone increasing map applied to the (weighted) objective before it
         is modelled, e.g. ``np.log`` for a positive objective spanning decades
@@ -732,8 +740,10 @@ class EGO:
         while the model near that basin's bottom keeps promising improvements
         of a millionth of the range. A basin is therefore set aside once the
         best value of the region searched improved by less than
-        ``stop_tolerance`` of the objective's range over the last
-        ``STAGNATION_ITERATIONS`` x d iterations, and the search goes on where
+        ``stop_tolerance`` of its magnitude over the last
+        ``STAGNATION_ITERATIONS`` x d iterations (of the objective's range
+        would be shift-invariant, but Branin's range, 308, would then call
+        0.3 a stagnation, near its optimum 0.398), and the search goes on where
         the nearest told design (in length scales) is in no basin set aside,
         with the WEIF over the best value there, so the next-best basin is
         exploited as the first one was (a restart in the manner of
@@ -767,10 +777,11 @@ class EGO:
             before[c - window :] = False
             if not before.any():
                 continue
-            span = float(np.ptp(values[:c][usable[:c]]))
             best = int(np.flatnonzero(ok)[np.argmin(values[:c][ok])])
-            if float(np.min(values[:c][before])) - values[best] < self.stop_tolerance * span:
+            gain = float(np.min(values[:c][before])) - values[best]
+            if gain < self.stop_tolerance * abs(values[best]):
                 if root is None:
+                    span = float(np.ptp(values[usable]))
                     root = self._hill_valley_roots(model, values, usable, span)
                 inside |= usable & (root == root[best])
                 region_start = c
