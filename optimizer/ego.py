@@ -61,6 +61,7 @@ from optimizer.acquisition import (
 from optimizer.infill import (
     ga_candidates,
     nsga2_pareto_set,
+    polish,
     select_batch,
     select_spread,
     space_filling,
@@ -743,7 +744,12 @@ class EGO:
         ``stop_tolerance`` of its magnitude over the last
         ``STAGNATION_ITERATIONS`` x d iterations (of the objective's range
         would be shift-invariant, but Branin's range, 308, would then call
-        0.3 a stagnation, near its optimum 0.398), and the search goes on where
+        0.3 a stagnation, near its optimum 0.398) and the kriging predictor,
+        minimized by L-BFGS-B from that best design, promises no more than that
+        either (a basin still being descended is kept: without this test one
+        Branin run in ten no longer came within 1 % of the optimum in 42
+        evaluations).
+        The search then goes on where
         the nearest told design (in length scales) is in no basin set aside,
         with the WEIF over the best value there, so the next-best basin is
         exploited as the first one was (a restart in the manner of
@@ -767,7 +773,7 @@ class EGO:
         d = self.space.dim
         window = STAGNATION_ITERATIONS * d * self.batch_size
         inside = np.zeros(values.size, dtype=bool)
-        root = None
+        root, predicted = None, {}
         region_start = self.n_initial
         for c in self._iteration_starts():
             if c - region_start < window:
@@ -778,8 +784,16 @@ class EGO:
             if not before.any():
                 continue
             best = int(np.flatnonzero(ok)[np.argmin(values[:c][ok])])
-            gain = float(np.min(values[:c][before])) - values[best]
-            if gain < self.stop_tolerance * abs(values[best]):
+            tolerance = self.stop_tolerance * abs(values[best])
+            if float(np.min(values[:c][before])) - values[best] >= tolerance:
+                continue
+            if best not in predicted:
+                # the predictor's descent from the best design, as a positive criterion
+                # of order one (polish scales by the starting value)
+                offset = values[best] + max(float(np.ptp(values[usable])), 1.0)
+                u = polish(self._U[best], lambda U, o=offset: o - model.predict(U)[0])
+                predicted[best] = values[best] - float(model.predict(u[None, :])[0][0])
+            if predicted[best] < tolerance:
                 if root is None:
                     span = float(np.ptp(values[usable]))
                     root = self._hill_valley_roots(model, values, usable, span)

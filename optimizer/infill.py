@@ -133,7 +133,7 @@ def _far_enough(U: np.ndarray, excluded: np.ndarray, min_distance: float) -> np.
     return _min_sq_distance(U, excluded) >= min_distance**2
 
 
-def _polish(u, score, steps=40, h=1e-6):
+def polish(u, score, steps=40, h=1e-6):
     """L-BFGS-B ascent of ``score`` from ``u`` in the unit cube (forward differences).
 
     The bound-constrained quasi-Newton method lands exactly on a bound when
@@ -175,7 +175,7 @@ def _refine(u, value, score, rng, cheap_g, excluded, min_distance, rounds=6, sam
                 u, value = C[j], s[j]
         radius *= 0.5
     if value > 0.0:
-        p = _polish(u, score)[None, :]
+        p = polish(u, score)[None, :]
         if (
             cheap_feasible(cheap_g, p)[0]
             and _far_enough(p, excluded, min_distance)[0]
