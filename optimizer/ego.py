@@ -656,9 +656,11 @@ class EGO:
     def _search_single(self, models, cmodels, P, q, excluded, rng, cheap_g, pf):
         """WEIF x PF by a GA, batch by distinct optima under the kriging believer.
 
-        With ``basin_restart`` the search leaves out the basins that have
-        stagnated (:meth:`_set_aside`) and measures the WEIF over the best value
-        outside them.
+        With ``basin_restart``, every other iteration (the odd ones after the
+        initial design) the search leaves out the basins that have stagnated
+        (:meth:`_set_aside`) and measures the WEIF over the best value outside
+        them; the even ones search everywhere over the best value found, so a
+        basin set aside too early is still refined.
         """
         d = self.space.dim
         feasible = self.feasible
@@ -672,7 +674,8 @@ class EGO:
             f_min, span = None, 0.0
         w = self.w
         outside, f_ref, region = None, f_min, usable
-        if self.basin_restart and f_min is not None:
+        iteration = (self._X.shape[0] - self.n_initial) // self.batch_size
+        if self.basin_restart and f_min is not None and iteration % 2 == 1:
             members = self._set_aside(models[0], values, usable)
             rest = usable & ~members
             if members.any() and rest.any():

@@ -318,7 +318,7 @@ def test_a_stagnated_basin_is_set_aside_and_the_search_goes_elsewhere():
     )
     # then iterations of one design at and around the broad well's bottom: the best
     # value stays -1 from the first of them on
-    X1 = np.vstack([[0.3, 0.3], 0.3 + 0.03 * rng.standard_normal((11, 2))])
+    X1 = np.vstack([[0.3, 0.3], 0.3 + 0.03 * rng.standard_normal((10, 2))])
     ego = EGO(space, batch_size=1, seed=0, n_initial=10, **SMALL)
     ego.tell(X0, _two_wells(X0))
     ego.tell(X1[:4], _two_wells(X1[:4]))
@@ -328,6 +328,7 @@ def test_a_stagnated_basin_is_set_aside_and_the_search_goes_elsewhere():
     model = ego._models()[0][0]
     members = ego._set_aside(model, ego.Y[:, 0], ego.feasible)
     assert members[10:].all() and not members[7:10].any()
+    # 11 iterations after the initial design: an odd one searches outside the basin
     u = space.to_unit(ego.ask())
     scale = np.exp(model.theta_)
     nearest = np.argmin(np.linalg.norm((space.to_unit(ego.X) - u) / scale, axis=1))
