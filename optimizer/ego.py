@@ -749,15 +749,15 @@ class EGO:
         would be shift-invariant, but Branin's range, 308, would then call
         0.3 a stagnation, near its optimum 0.398) and the kriging predictor,
         minimized by L-BFGS-B from that best design, promises no more than that
-        either (a basin still being descended is kept: without this test one
-        Branin run in ten no longer came within 1 % of the optimum in 42
-        evaluations). The restart's iterations then search where the nearest
-        told design (in length scales) is in no basin set aside, with the WEIF
-        over the best value there, so the next-best basin is exploited as the
-        first one was (a restart in the manner of trust-region methods that
-        restart once their region has converged, Eriksson et al. 2019). Each
-        region is searched for that many iterations before it can be set
-        aside in turn.
+        either (a basin still being descended is kept; measured with a restart
+        on every iteration, without this test one Branin run in ten no longer
+        came within 1 % of the optimum in 42 evaluations). The restart's
+        iterations then search where the nearest told design (in length
+        scales) is in no basin set aside, with the WEIF over the best value
+        there, so the next-best basin is exploited as the first one was (a
+        restart in the manner of trust-region methods that restart once their
+        region has converged, Eriksson et al. 2019). Each region is searched
+        for that many iterations before it can be set aside in turn.
 
         The basins are those of hill-valley clustering (Maree et al. 2018):
         every told design is linked to the nearest of its ``HILL_VALLEY_LINKS``
