@@ -27,7 +27,17 @@ from dataclasses import dataclass
 from datetime import datetime, timedelta
 from pathlib import Path
 
-from sqlalchemy import create_engine, event, func, inspect, select, text, update
+from sqlalchemy import (
+    bindparam,
+    create_engine,
+    event,
+    func,
+    inspect,
+    or_,
+    select,
+    text,
+    update,
+)
 from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session
 
@@ -43,6 +53,34 @@ CANCELLED = "study cancelled"
 MIGRATIONS = Path(__file__).parent / "migrations"
 #: The schema version of the stores created before Alembic, and its revision.
 LEGACY_VERSION, LEGACY_REVISION = 2, "0001"
+
+# The writes of every job's path (the lease renewed by each fenced write, an attempt
+# recorded, a result stored), built once as Core statements with bound parameters:
+# SQLAlchemy then takes them from its compiled cache, without the ORM's per-statement
+# work, about half of each write's CPU time.
+_EVALUATIONS, _LEASES = Evaluation.__table__, Lease.__table__
+#: An evaluation still outstanding (no expanding IN: the statements run as executemany).
+_OUTSTANDING = or_(*(_EVALUATIONS.c.state == state for state in OUTSTANDING))
+_RENEW = (
+    update(_LEASES)
+    .where(_LEASES.c.name == bindparam("b_name"), _LEASES.c.owner == bindparam("b_owner"),
+           _LEASES.c.token == bindparam("b_token"))
+    .values(expires_at=bindparam("b_expires"))
+)
+_SUBMITTED = (
+    update(_EVALUATIONS)
+    .where(_EVALUATIONS.c.id == bindparam("b_id"), _OUTSTANDING)
+    .values(attempts=_EVALUATIONS.c.attempts + 1, job_id=bindparam("b_job"),
+            state=EvaluationState.PENDING, enqueued_at=bindparam("b_at"))
+)
+_FINISHED = (
+    update(_EVALUATIONS)
+    .where(_EVALUATIONS.c.id == bindparam("b_id"), _OUTSTANDING)
+    .values(state=bindparam("b_state"), result=bindparam("b_result"),
+            objectives=bindparam("b_objectives"), converged=bindparam("b_converged"),
+            feasible=bindparam("b_feasible"), reason=bindparam("b_reason"),
+            wall_s=bindparam("b_wall"), finished_at=bindparam("b_at"))
+)
 
 
 def database_url(value: str) -> str:
@@ -214,12 +252,10 @@ class Store:
 
     @staticmethod
     def _renew(session: Session, fence: Fence) -> None:
-        renewed = session.execute(
-            update(Lease)
-            .where(Lease.name == fence.name, Lease.owner == fence.owner,
-                   Lease.token == fence.token)
-            .values(expires_at=utcnow() + timedelta(seconds=fence.ttl_s))
-        )
+        renewed = session.connection().execute(_RENEW, {
+            "b_name": fence.name, "b_owner": fence.owner, "b_token": fence.token,
+            "b_expires": utcnow() + timedelta(seconds=fence.ttl_s),
+        })
         if renewed.rowcount != 1:
             raise LeaseLost(f"the {fence.name} lease of {fence.owner} was taken by another")
 
@@ -495,17 +531,9 @@ class Store:
         attempt ``attempts + 1``."""
         now = utcnow()
         with self.write() as session:
-            for evaluation_id, job_id in submitted:
-                session.execute(
-                    update(Evaluation)
-                    .where(Evaluation.id == evaluation_id, Evaluation.state.in_(OUTSTANDING))
-                    .values(
-                        attempts=Evaluation.attempts + 1,
-                        job_id=job_id,
-                        state=EvaluationState.PENDING,
-                        enqueued_at=now,
-                    )
-                )
+            session.connection().execute(
+                _SUBMITTED, [{"b_id": e, "b_job": j, "b_at": now} for e, j in submitted]
+            )
 
     def mark_running(self, evaluation_ids: list[int]) -> None:
         """Record that a worker took each of these pending evaluations."""
@@ -523,20 +551,16 @@ class Store:
         now = utcnow()
         stored = []
         with self.write() as session:
+            connection = session.connection()
             for o in outcomes:
                 result = json_safe(o.result) if o.result is not None else None
-                done = session.execute(
-                    update(Evaluation)
-                    .where(Evaluation.id == o.evaluation_id, Evaluation.state.in_(OUTSTANDING))
-                    .values(
-                        state=o.state,
-                        result=result,
-                        **result_digest(result),
-                        reason=o.reason,
-                        wall_s=o.wall_s,
-                        finished_at=now,
-                    )
-                )
+                digest = result_digest(result)
+                done = connection.execute(_FINISHED, {
+                    "b_id": o.evaluation_id, "b_state": o.state, "b_result": result,
+                    "b_objectives": digest["objectives"], "b_converged": digest["converged"],
+                    "b_feasible": digest["feasible"], "b_reason": o.reason,
+                    "b_wall": o.wall_s, "b_at": now,
+                })
                 stored.append(done.rowcount == 1)
         return stored
 

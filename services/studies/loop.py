@@ -67,16 +67,17 @@ LEASE = "optimizer"
 #: one running and one waiting for each worker, so that a worker finishing a job finds
 #: the next one while the proposer asks for more.
 QUEUED_PER_WORKER = 2
-#: An asynchronous study also holds, pending in the store, the designs its workers will
-#: want while an ask runs: its workers times LEAD_MARGIN times ask time / evaluation
-#: time (the margin for an ask slower than the last ones), at most MAX_LEAD_PER_WORKER
-#: each. Designs proposed ahead are chosen without the results still to come, so a
-#: study never holds more than 1/LEAD_BUDGET_DIVISOR of the evaluations its budget has
-#: left outstanding (but always one per worker): a short study of cheap evaluations
-#: keeps learning between proposals instead of spending its budget blind.
+#: An asynchronous study whose proposer keeps up with its workers (its recent asks gave
+#: designs at least as fast as its workers finish them) also holds, pending in the
+#: store, the designs its workers take while its next ask runs: LEAD_MARGIN times what
+#: they finish during the slowest of its recent asks, at most MAX_LEAD_PER_WORKER each.
+#: A study whose proposer cannot keep up (evaluations faster than the asks propose)
+#: holds one design per worker and no lead: a deeper one would not keep its workers
+#: busier, only propose more designs without the results still to come.
 LEAD_MARGIN = 2.0
 MAX_LEAD_PER_WORKER = 8
-LEAD_BUDGET_DIVISOR = 4
+#: Infill asks (their sizes and times) that measure a study's proposer.
+RECENT_ASKS = 3
 #: Evaluations whose median wall time measures a study's evaluation time.
 RECENT = 16
 #: While the proposer works, the loop looks for its answer this often, s.
@@ -93,6 +94,12 @@ class Asked:
     summary: Summary
     step: Proposal | Finished | None
     eval_s: float | None
+
+    @property
+    def infill(self) -> int:
+        """Designs an EGO run proposed (0 for an initial design, a sweep or no proposal)."""
+        step = self.step
+        return len(step.X) if isinstance(step, Proposal) and step.batch > 0 else 0
 
 
 def propose(spec: StudySpec, evaluations: list[Evaluation], want: int,
@@ -156,7 +163,7 @@ class OptimizerService:
         self._jobs: dict[str, Evaluation] = {}
         self._workers = 0
         self._asked_at: dict[int, float] = {}
-        self._ask_s: dict[int, list[float]] = {}
+        self._ask_s: dict[int, list[tuple[int, float]]] = {}
         self._eval_s: dict[int, float] = {}
         self._changed: set[int | None] = set()
         self._last_full = -math.inf
@@ -286,15 +293,34 @@ class OptimizerService:
         worker, shared among ``studies`` active studies (at least one each)."""
         return max(1, math.ceil(QUEUED_PER_WORKER * max(1, self._workers) / studies))
 
-    def lead(self, study_id: int, studies: int) -> int:
-        """Designs a study's workers take while one of its asks runs (from the longest of
-        its last three asks and the recent evaluations' median time, with
-        :data:`LEAD_MARGIN`)."""
-        ask_s, eval_s = max(self._ask_s.get(study_id, [0.0])), self._eval_s.get(study_id)
+    def keeps_up(self, study_id: int, studies: int) -> bool | None:
+        """Whether a study's proposer gives designs at least as fast as its workers finish
+        them (its recent infill asks against its recent evaluations' median time);
+        None before both are measured."""
+        asks, eval_s = self._ask_s.get(study_id), self._eval_s.get(study_id)
+        if not (asks and eval_s):
+            return None
+        rate = sum(n for n, _ in asks) / max(sum(took for _, took in asks), 1e-9)
+        return rate * eval_s >= max(1, self._workers) / studies
+
+    def target(self, study_id: int, studies: int) -> int:
+        """Designs an asynchronous study holds outstanding (the driver keeps the budget).
+
+        Its share of the queue plus a lead deep enough for its workers to stay busy
+        through an ask (:data:`LEAD_MARGIN` times the designs they finish during its
+        slowest recent ask) while its proposer keeps up; one design per worker when
+        it does not (:meth:`keeps_up`), and one more per worker before it is measured.
+        """
         workers = max(1, self._workers) / studies
-        if not (ask_s and eval_s):
-            return math.ceil(workers)  # before the first measures: one more per worker
-        return math.ceil(workers * min(MAX_LEAD_PER_WORKER, LEAD_MARGIN * ask_s / eval_s))
+        keeps_up = self.keeps_up(study_id, studies)
+        if keeps_up is False:
+            return math.ceil(workers)
+        lead = math.ceil(workers)
+        if keeps_up:
+            took = max(t for _, t in self._ask_s[study_id])
+            finished = workers * took / self._eval_s[study_id]
+            lead = math.ceil(min(workers * MAX_LEAD_PER_WORKER, LEAD_MARGIN * finished))
+        return self.queue_share(studies) + lead
 
     def reconcile(
         self, ended: dict[str, JobState] | None = None, full: bool = True
@@ -363,8 +389,7 @@ class OptimizerService:
 
         The proposer gets the study when it wants designs (synchronous: nothing
         outstanding; asynchronous: fewer outstanding than its share of the queue
-        plus its :meth:`lead`, out of ``studies`` active ones, within the
-        :data:`LEAD_BUDGET_DIVISOR` bound) or, for the summary,
+        plus its lead, out of ``studies`` active ones: :meth:`target`) or, for the summary,
         when results arrived since its last look. A study whose last ask had
         nothing to propose waits for results.
         """
@@ -376,8 +401,10 @@ class OptimizerService:
                 return
             del self._asks[study.id]
             took = time.monotonic() - self._asked_at[study.id]
-            self._ask_s[study.id] = [*self._ask_s.get(study.id, [])[-2:], took]
             asked = asking.result()
+            if asked.infill:
+                recent = self._ask_s.get(study.id, [])[1 - RECENT_ASKS:]
+                self._ask_s[study.id] = [*recent, (asked.infill, took)]
             if asked.eval_s:
                 self._eval_s[study.id] = asked.eval_s
             self._apply(study, asked)
@@ -394,11 +421,7 @@ class OptimizerService:
         elif spec.schedule == Schedule.SYNCHRONOUS:
             want = 0 if outstanding else 1
         else:
-            ahead = self.queue_share(studies) + self.lead(study.id, studies)
-            left = spec.budget - sum(counts.values()) + outstanding
-            each_worker = math.ceil(max(1, self._workers) / studies)
-            target = max(each_worker, min(ahead, left // LEAD_BUDGET_DIVISOR))
-            want = max(0, target - outstanding)
+            want = max(0, self.target(study.id, studies) - outstanding)
         if not (want or fresh or not study.summary):
             return
         self._changed.discard(study.id)

@@ -31,6 +31,8 @@ HEARTBEAT_S = 1.0
 WORKER_TTL_S = 10.0
 #: Results and failures are kept this long in Redis, s.
 RESULT_TTL_S = 7 * 24 * 3600
+#: Announcements of ended jobs taken from the notification list at once, at most.
+NOTIFY_BATCH = 1000
 #: ``ping`` (the API's ``/health``) gives up on a Redis that does not answer after this, s.
 PROBE_TIMEOUT_S = 1.0
 
@@ -209,21 +211,22 @@ class RQBackend(Backend):
                         job_id=rq_job.id)
 
     def wait(self, timeout_s: float) -> dict[str, JobState]:
-        """Block on the notification list until jobs end (or ``timeout_s`` passes)."""
-        if timeout_s <= 0:
-            popped = None
-        else:
+        """The jobs announced ended since the last call, else block on the notification
+        list until one ends (or ``timeout_s`` passes).
+
+        One round trip whatever happens: the announcements already there are taken
+        at once; else the blocking pop returns the first that arrives and the rest
+        are taken by the next call (which the service makes straight after the pass
+        that stores this one).
+        """
+        raws = self._redis(self.connection.lpop, self.notify_key, NOTIFY_BATCH)
+        if not raws and timeout_s > 0:
             popped = self._redis(
                 self.connection.blpop, [self.notify_key], timeout=max(timeout_s, 0.01)
             )
-            if not popped:
-                return {}
-        pipe = self.connection.pipeline()
-        pipe.lrange(self.notify_key, 0, -1)
-        pipe.delete(self.notify_key)
-        rest, _ = self._redis(pipe.execute)
+            raws = [popped[1]] if popped else []
         ended = {}
-        for raw in ([popped[1]] if popped else []) + rest:
+        for raw in raws or []:
             try:
                 note = json.loads(raw)
                 job, output, error = str(note["job"]), note.get("output"), note.get("error")

@@ -21,7 +21,8 @@ import time
 import uuid
 
 from redis.exceptions import RedisError
-from rq import SimpleWorker
+from rq import Queue, SimpleWorker
+from rq.executions import Execution
 from rq.utils import now
 from rq.worker import WorkerStatus
 
@@ -104,6 +105,7 @@ class RotorWorker(SimpleWorker):
         super().__init__(*args, **kwargs)
         self.allow_list = allow_list
         self._performing: str | None = None
+        self._preparing = None
         signal.signal(STOP_SIGNAL, self._stop_job)
 
     def kill_horse(self, sig=None):
@@ -114,6 +116,52 @@ class RotorWorker(SimpleWorker):
     def _stop_job(self, _signum, _frame):
         if self._performing is not None and self._performing == self._stopped_job_id:
             raise JobStopped(f"job {self._performing} stopped on request")
+
+    # Round trips around a job: RQ makes eight between taking a job and the
+    # announcement of its end (the heartbeat's three commands, the execution's and the
+    # job's bookkeeping in two transactions, the job's heartbeat after it returns); each
+    # waits for Redis and then for this process to be scheduled again, which on a loaded
+    # machine is most of a short job's queue overhead. These make it four.
+
+    def heartbeat(self, timeout=None, pipeline=None):
+        """RQ's worker heartbeat, in one round trip when no pipeline is given."""
+        if pipeline is not None:
+            super().heartbeat(timeout, pipeline=pipeline)
+            return
+        with self.connection.pipeline() as own:
+            super().heartbeat(timeout, pipeline=own)
+            own.execute()
+
+    def prepare_execution(self, job):
+        """RQ's execution record, sent with the job's bookkeeping in
+        :meth:`prepare_job_execution` (one transaction instead of two)."""
+        pipeline = self.connection.pipeline()
+        execution = Execution.create(
+            job, self.get_heartbeat_ttl(job), pipeline=pipeline, worker_name=self.name
+        )
+        self.executions[execution.id] = execution
+        self.set_state(WorkerStatus.BUSY, pipeline=pipeline)
+        self._preparing = pipeline
+        return execution
+
+    def prepare_job_execution(self, job, remove_from_intermediate_queue: bool = False) -> None:
+        """RQ's bookkeeping before a job runs, in the transaction that records its execution."""
+        pipeline, self._preparing = self._preparing or self.connection.pipeline(), None
+        with pipeline:
+            ttl = self.get_heartbeat_ttl(job)
+            self.heartbeat(ttl, pipeline=pipeline)
+            job.heartbeat(now(), ttl, pipeline=pipeline)
+            job.prepare_for_execution(self.name, pipeline=pipeline)
+            pipeline.persist(job.key)
+            if remove_from_intermediate_queue:
+                pipeline.lrem(Queue(job.origin, connection=self.connection)
+                              .intermediate_queue_key, 1, job.id)
+            pipeline.execute()
+
+    def handle_execution_ended(self, job, queue, heartbeat_ttl):
+        """The job's end time and heartbeat, set without RQ's round trip before the end
+        is announced (the heartbeat is saved with a finished job; RQ reads it nowhere)."""
+        job.ended_at = job.last_heartbeat = now()
 
     def perform_job(self, job, queue, execution) -> bool:
         self._performing = job.id
