@@ -23,6 +23,7 @@ Run: ``.venv/bin/python benchmarks/service.py [--workers 2] [--utilization 8 16]
 import argparse
 import json
 import os
+import sqlite3
 import statistics
 import subprocess
 import sys
@@ -30,6 +31,7 @@ import tempfile
 import threading
 import time
 import urllib.request
+from datetime import UTC
 from pathlib import Path
 
 import numpy as np
@@ -119,27 +121,120 @@ class Running:
 
 
 def wait_done(store, ids, timeout_s=600):
+    """The evaluations ``ids`` once all are done.
+
+    Polled with the sqlite3 module's own connection, whose queries release the
+    GIL, every 5 ms: the optimizer service runs in a thread of this process, and
+    an ORM query every few milliseconds would hold it back in its own timings.
+    """
+    path = store.engine.url.database
+    placeholders = ",".join("?" * len(ids))
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        rows = [store.get_evaluation(i) for i in ids]
-        if all(r.state == EvaluationState.DONE for r in rows):
-            return rows
-        time.sleep(0.002)
+    with sqlite3.connect(path) as db:
+        while time.monotonic() < deadline:
+            states = db.execute(
+                f"SELECT state FROM evaluations WHERE id IN ({placeholders})", ids
+            ).fetchall()
+            if len(states) == len(ids) and all(s == EvaluationState.DONE for (s,) in states):
+                return [store.get_evaluation(i) for i in ids]
+            time.sleep(0.005)
     raise RuntimeError("jobs did not finish")
 
 
+class Stamps:
+    """When each stage of a job's path ended (epoch s), by evaluation id or job id."""
+
+    def __init__(self):
+        self.at = {"recorded": {}, "submitted": {}, "announced": {}, "stored": {}}
+
+    def mark(self, stage, keys):
+        now = time.time()
+        for key in keys:
+            self.at[stage].setdefault(key, now)
+
+
+class TimedStore(Store):
+    """The store, noting when an attempt's record and a result's write committed (a fenced
+    copy made by the service keeps the notes)."""
+
+    stamps: Stamps
+
+    def mark_submitted(self, submitted):
+        super().mark_submitted(submitted)
+        self.stamps.mark("recorded", [e for e, _ in submitted])
+
+    def finish(self, outcomes):
+        stored = super().finish(outcomes)
+        self.stamps.mark("stored", [o.evaluation_id for o in outcomes])
+        return stored
+
+
+class TimedRQBackend(RQBackend):
+    """RQ, noting when jobs were enqueued and when their end was announced to the service."""
+
+    stamps: Stamps
+
+    def submit(self, batch):
+        super().submit(batch)
+        self.stamps.mark("submitted", [job.id for job in batch])
+
+    def wait(self, timeout_s):
+        ended = super().wait(timeout_s)
+        self.stamps.mark("announced", list(ended))
+        return ended
+
+
+def _epoch(stamp):
+    return stamp.replace(tzinfo=stamp.tzinfo or UTC).timestamp()
+
+
+def breakdown(stamps, done, backend):
+    """Median ms of each stage of a job's path, from the service's notes and RQ's job hash.
+
+    ``record``: the attempt written to the store; ``start``: from there to the
+    job function starting on the worker (RQ's enqueue, the worker woken, its
+    fetch and bookkeeping); ``job``: the function; ``announce``: its end
+    announced and the service woken; ``store``: the result checked and
+    committed; ``committed``: the whole path. ``enqueue_reply``: the service's
+    enqueue round trip, which the worker's start overlaps.
+    """
+    from rq.job import Job as RQJob
+
+    jobs = RQJob.fetch_many([e.job_id for e in done], connection=backend.connection,
+                            serializer=backend.serializer)
+    at = stamps.at
+    names = ("record", "start", "job", "announce", "store")
+    stages = {name: [] for name in (*names, "committed", "enqueue_reply")}
+    for e, job in zip(done, jobs, strict=True):
+        try:
+            points = [_epoch(e.enqueued_at), at["recorded"][e.id], _epoch(job.started_at),
+                      _epoch(job.ended_at), at["announced"][e.job_id], at["stored"][e.id]]
+            reply = at["submitted"][e.job_id] - at["recorded"][e.id]
+        except (KeyError, AttributeError):
+            continue  # collected by a full pass, not by its announcement
+        for name, a, b in zip(names, points, points[1:], strict=False):
+            stages[name].append(1000 * (b - a))
+        stages["committed"].append(1000 * (points[-1] - points[0]))
+        stages["enqueue_reply"].append(1000 * reply)
+    out = {name: round(statistics.median(v), 2) for name, v in stages.items() if v}
+    out["announced_jobs"] = len(stages["committed"])
+    return out
+
+
 def overhead(store, backend, n, start):
-    """Median ms from enqueue to result stored, one no-op job at a time."""
+    """Median ms from enqueue to result stored, one no-op job at a time; with the stages'
+    medians where the backend notes them."""
     running = Running(store, backend, poll_s=0.02)
-    times = []
+    times, done = [], []
     try:
         for k in range(n):
             (e,) = store.add_evaluations(rows(1, start=start + k))
-            (done,) = wait_done(store, [e.id])
-            times.append(1000 * (done.finished_at - done.enqueued_at).total_seconds())
+            done += wait_done(store, [e.id])
+            times.append(1000 * (done[-1].finished_at - done[-1].enqueued_at).total_seconds())
     finally:
         running.stop()
-    return statistics.median(times)
+    stamps = getattr(backend, "stamps", None)
+    return statistics.median(times), stamps and breakdown(stamps, done, backend)
 
 
 def throughput(store, url, queue, workers, jobs, busy_s, start):
@@ -299,17 +394,22 @@ def main():
     store = Store(str(Path(tempfile.mkdtemp()) / "bench.db"))
     out = {}
     if "overhead" in parts:
-        backend = RQBackend(url, queue)
+        stamps = Stamps()
+        timed = TimedStore(str(Path(tempfile.mkdtemp()) / "overhead.db"))
+        timed.stamps = stamps
+        backend = TimedRQBackend(url, queue)
+        backend.stamps = stamps
         procs = start_workers(url, queue, 1)
         while backend.workers() < 1:
             time.sleep(0.1)
-        rq_ms = overhead(store, backend, args.overhead_jobs, 0)
+        rq_ms, stages = overhead(timed, backend, args.overhead_jobs, 0)
         stop(procs)
         embedded = EmbeddedBackend(1)
-        embedded_ms = overhead(store, embedded, args.overhead_jobs, 5_000)
+        embedded_ms, _ = overhead(store, embedded, args.overhead_jobs, 5_000)
         embedded.close()
         out["queue_overhead_ms"] = {
             "rq_median": round(rq_ms, 2),
+            "rq_stages_median": stages,
             "embedded_median": round(embedded_ms, 2),
             "jobs": args.overhead_jobs,
             "goal_ms": 10,

@@ -491,9 +491,10 @@ class OptimizerService:
         """
         if not self._hold_lease():
             return False
+        self._changed |= self.reconcile(ended, full=False)  # the ended jobs first
         if full:
             self._cancel_stopped()
-        self._changed |= self.reconcile(ended, full)
+            self._changed |= self.reconcile(full=True)
         studies = self._studies(ACTIVE_STUDY)
         if full:
             self._workers = self.backend.workers()

@@ -32,6 +32,8 @@ from services.transport.redis_queue import HEARTBEAT_S, RQBackend
 
 log = logging.getLogger("rotoropt.worker")
 
+#: RQ's own worker heartbeat (its key in Redis) is sent at most this often, s.
+RQ_HEARTBEAT_S = 1.0
 #: Imported before the first job, so that no import runs under a job's time limit.
 PRELOAD = ("services.transport.jobs",)
 
@@ -124,9 +126,17 @@ class RotorWorker(SimpleWorker):
     # machine is most of a short job's queue overhead. These make it four.
 
     def heartbeat(self, timeout=None, pipeline=None):
-        """RQ's worker heartbeat, in one round trip when no pipeline is given."""
+        """RQ's worker heartbeat, in one round trip when no pipeline is given, and none
+        when the last one is younger than :data:`RQ_HEARTBEAT_S` and no longer time to
+        live is asked (RQ beats before and after each wait for a job, and again before
+        the job runs; its key lives ``worker_ttl`` + 60 s). Liveness as the optimizer
+        service judges it comes from the heartbeat process, not from these."""
         if pipeline is not None:
             super().heartbeat(timeout, pipeline=pipeline)
+            return
+        last = self.last_heartbeat
+        if timeout is None and last is not None and \
+                (now() - last).total_seconds() < RQ_HEARTBEAT_S:
             return
         with self.connection.pipeline() as own:
             super().heartbeat(timeout, pipeline=own)
