@@ -294,7 +294,8 @@ def utilization(url, workers, design, delay_s=1.0, evaluations_per_worker=20):
             time.sleep(0.5)
         store = Store(db)
         done = store.list_evaluations(study["id"], EvaluationState.DONE, 10_000, 0)[0]
-        wall = (max(e.finished_at for e in done) - store.get_study(study["id"]).created_at)
+        created = store.get_study(study["id"]).created_at
+        wall = (max(e.finished_at for e in done) - created)
         wall_s = wall.total_seconds()
         return {
             "workers": workers,
@@ -303,10 +304,35 @@ def utilization(url, workers, design, delay_s=1.0, evaluations_per_worker=20):
             "completed": len(done),
             "wall_s": round(wall_s, 2),
             "utilization": round(len(done) * delay_s / (workers * wall_s), 3),
+            "idle": idle_split(done, created, workers),
         }
     finally:
         stop(procs)
         backend.close()
+
+
+def idle_split(done, created, workers, step_s=0.005):
+    """Where the workers' idle time went, as fractions of workers x wall.
+
+    From the stored times: an evaluation is proposed at its row's creation
+    and runs for its measured ``wall_s`` up to its result; a worker idle while
+    no proposed design waits to run is waiting for the proposer
+    (``no_design``: the asks, and the study's start before its first designs);
+    one idle while designs wait is held up by the service (``designs_waiting``:
+    the queue share, transport, collection and the store).
+    """
+    t0 = created.timestamp()
+    proposed = np.array([e.created_at.timestamp() - t0 for e in done])
+    end = np.array([e.finished_at.timestamp() - t0 for e in done])
+    start = end - np.array([e.wall_s or 0.0 for e in done])
+    t = np.arange(0.0, end.max(), step_s)
+    running = ((start[:, None] <= t) & (t < end[:, None])).sum(axis=0)
+    ready = ((proposed[:, None] <= t) & (t < start[:, None])).sum(axis=0)
+    idle = np.maximum(0, workers - running)
+    starved = np.minimum(idle, np.maximum(0, workers - running - ready))
+    total = workers * len(t)
+    return {"no_design": round(float(starved.sum()) / total, 3),
+            "designs_waiting": round(float((idle - starved).sum()) / total, 3)}
 
 
 def _up(base):

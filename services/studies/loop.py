@@ -308,18 +308,15 @@ class OptimizerService:
 
         Its share of the queue plus a lead deep enough for its workers to stay busy
         through an ask (:data:`LEAD_MARGIN` times the designs they finish during its
-        slowest recent ask) while its proposer keeps up; one design per worker when
-        it does not (:meth:`keeps_up`), and one more per worker before it is measured.
+        slowest recent ask) while its proposer keeps up (:meth:`keeps_up`); one design
+        per worker when it does not, and until its first infill ask is measured.
         """
         workers = max(1, self._workers) / studies
-        keeps_up = self.keeps_up(study_id, studies)
-        if keeps_up is False:
+        if not self.keeps_up(study_id, studies):
             return math.ceil(workers)
-        lead = math.ceil(workers)
-        if keeps_up:
-            took = max(t for _, t in self._ask_s[study_id])
-            finished = workers * took / self._eval_s[study_id]
-            lead = math.ceil(min(workers * MAX_LEAD_PER_WORKER, LEAD_MARGIN * finished))
+        took = max(t for _, t in self._ask_s[study_id])
+        finished = workers * took / self._eval_s[study_id]
+        lead = math.ceil(min(workers * MAX_LEAD_PER_WORKER, LEAD_MARGIN * finished))
         return self.queue_share(studies) + lead
 
     def reconcile(

@@ -1,11 +1,15 @@
 """The optimizer service loop on the embedded pool: phases, batches, cancel, reuse."""
 
+import time
+from collections import Counter
+
 import pytest
 from fastapi.testclient import TestClient
 from service_helpers import assert_complete, new_study, service_thread, wait_for
 
 from services.api import create_app
-from services.studies.loop import OptimizerService
+from services.studies import loop
+from services.studies.loop import OptimizerService, propose
 from services.studies.phases import plan
 from services.studies.spec import parse_spec
 from services.transport import EmbeddedBackend
@@ -115,6 +119,43 @@ def test_branin_on_two_workers_reaches_the_optimum_and_says_which_rule_ended_it(
     assert model["name"] == "f" and model["n"] == len(rows) and 0 < model["r2"] <= 1
     assert {i["variable"] for i in model["importance"]} == {"x1", "x2"}
     assert body["trust"]["lines"][0].startswith("f: LOO R^2")
+
+
+def test_branin_with_asks_slower_than_its_evaluations_asks_one_design_per_worker(
+    store, pool, monkeypatch
+):
+    # a loaded machine: every ask takes a quarter of a second more, against evaluations
+    # of milliseconds; no lead can keep the workers busy, so none is taken and the study
+    # keeps learning from every batch
+    def slow(*args):
+        time.sleep(0.25)
+        return propose(*args)
+
+    monkeypatch.setattr(loop, "propose", slow)
+    spec = parse_spec({"problem": "branin", "initial_samples": 10, "budget": 30})
+    study = store.create_study(spec.model_dump(mode="json"), spec.name).id
+    OptimizerService(store, pool, poll_s=0.05).run(until_idle=True, deadline_s=200)
+    rows = store.study_evaluations(study)
+    asks = Counter((r.phase, r.batch) for r in rows if r.batch > 0)
+    assert max(asks.values()) <= 2 and len(asks) >= 5, asks
+    f = [r.result["objectives"]["f"] for r in rows if r.state == "done"]
+    assert min(f) <= 1.01 * 0.397887
+
+
+def test_the_lead_covers_an_ask_only_while_the_proposer_keeps_up(store, pool):
+    service = OptimizerService(store, pool)
+    service._workers = 8
+    assert service.target(1, 1) == 8  # one design per worker until the proposer is measured
+    service._eval_s[1] = 1.0
+    service._ask_s[1] = [(16, 1.0), (16, 2.0)]  # 10.7 designs a second against 8
+    assert service.target(1, 1) == 16 + 2 * 8 * 2.0  # what finishes in the slowest ask, x2
+    service._ask_s[1] = [(16, 0.5)]
+    assert service.target(1, 1) == 16 + 8  # LEAD_MARGIN x 4 designs, rounded up
+    service._ask_s[1] = [(400, 5.0)]  # 40 designs finish during the ask: 80 with the margin
+    assert service.target(1, 1) == 16 + 8 * 8  # at most 8 per worker
+    service._ask_s[1] = [(6, 2.0)]  # 3 designs a second against 8: it cannot keep up
+    assert service.target(1, 1) == 8  # one design per worker
+    assert service.target(1, 2) == 4  # two studies share the workers
 
 
 def test_the_papers_stopping_rule_is_available_by_name(store, pool):
