@@ -118,7 +118,7 @@ class RQBackend(Backend):
         if not job_ids:
             return {}
         found = self._fetch(job_ids)
-        alive = None
+        beats = None
         out = {}
         for jid, rq_job in zip(job_ids, found, strict=True):
             if rq_job is None:
@@ -139,10 +139,10 @@ class RQBackend(Backend):
                 reason = _last_line(latest.exc_string if latest else None, "job failed")
                 out[jid] = JobState(JobStatus.FAILED, reason=reason)
             elif status == "started":
-                if alive is None:
-                    alive = self.live_workers()
+                if beats is None:
+                    beats = self._heartbeats()
                 overdue = self._overdue(rq_job)
-                if rq_job.worker_name not in alive:
+                if self._dead(rq_job, beats):
                     reason = f"worker {rq_job.worker_name} died"
                     out[jid] = JobState(JobStatus.LOST, reason=reason)
                 elif overdue:
@@ -184,6 +184,22 @@ class RQBackend(Backend):
             except Exception as err:
                 found.append(f"unreadable job hash in Redis ({type(err).__name__})")
         return found
+
+    def _heartbeats(self) -> dict[str, float]:
+        """The last heartbeat of every worker in the set (worker name -> time)."""
+        beats = self._redis(self.connection.zrange, self.heartbeat_key(), 0, -1, withscores=True)
+        return {name.decode(): score for name, score in beats}
+
+    def _dead(self, rq_job, beats: dict[str, float]) -> bool:
+        """Whether the worker running a job is dead: its heartbeat older than
+        ``worker_ttl_s``, or none for ``worker_ttl_s`` since this backend first saw the
+        job running (a Redis restarted with its contents lost has no heartbeat until
+        the workers' next beats, and their jobs are not lost for that)."""
+        beat = beats.get(rq_job.worker_name)
+        if beat is not None:
+            return beat < time.time() - self.worker_ttl_s
+        first = self._started.setdefault(rq_job.id, time.monotonic())
+        return time.monotonic() - first > self.worker_ttl_s
 
     def _overdue(self, rq_job) -> str | None:
         """Why a running job is past its deadline (None while it is not).
