@@ -67,16 +67,17 @@ LEASE = "optimizer"
 #: one running and one waiting for each worker, so that a worker finishing a job finds
 #: the next one while the proposer asks for more.
 QUEUED_PER_WORKER = 2
-#: An asynchronous study whose proposer keeps up with its workers (its recent asks gave
-#: designs at least as fast as its workers finish them) also holds, pending in the
-#: store, the designs its workers take while its next ask runs: LEAD_MARGIN times what
-#: they finish during the slowest of its recent asks, at most MAX_LEAD_PER_WORKER each.
-#: A study whose proposer cannot keep up (evaluations faster than the asks propose)
-#: holds one design per worker and no lead: a deeper one would not keep its workers
-#: busier, only propose more designs without the results still to come.
+#: An asynchronous study also holds, pending in the store, the designs its workers take
+#: while its next ask runs: LEAD_MARGIN times what they finish during the slowest of
+#: its recent asks, at most MAX_LEAD_PER_WORKER each. A study whose asks take longer
+#: than ASK_BOUND of its evaluations holds one design per worker and no lead: such a
+#: lead would cover at most a quarter of an ask, so its workers idle through its asks
+#: anyway, and a deeper one would only propose more designs without the results still
+#: to come (a Branin study of millisecond evaluations and asks of a second).
 LEAD_MARGIN = 2.0
 MAX_LEAD_PER_WORKER = 8
-#: Infill asks (their sizes and times) that measure a study's proposer.
+ASK_BOUND = 4 * MAX_LEAD_PER_WORKER
+#: Infill asks whose times measure a study's proposer.
 RECENT_ASKS = 3
 #: Evaluations whose median wall time measures a study's evaluation time.
 RECENT = 16
@@ -163,7 +164,7 @@ class OptimizerService:
         self._jobs: dict[str, Evaluation] = {}
         self._workers = 0
         self._asked_at: dict[int, float] = {}
-        self._ask_s: dict[int, list[tuple[int, float]]] = {}
+        self._ask_s: dict[int, list[float]] = {}
         self._eval_s: dict[int, float] = {}
         self._changed: set[int | None] = set()
         self._last_full = -math.inf
@@ -293,30 +294,25 @@ class OptimizerService:
         worker, shared among ``studies`` active studies (at least one each)."""
         return max(1, math.ceil(QUEUED_PER_WORKER * max(1, self._workers) / studies))
 
-    def keeps_up(self, study_id: int, studies: int) -> bool | None:
-        """Whether a study's proposer gives designs at least as fast as its workers finish
-        them (its recent infill asks against its recent evaluations' median time);
-        None before both are measured."""
+    def ask_in_evaluations(self, study_id: int) -> float | None:
+        """The slowest of a study's recent infill asks, in its recent evaluations'
+        median time; None before both are measured."""
         asks, eval_s = self._ask_s.get(study_id), self._eval_s.get(study_id)
-        if not (asks and eval_s):
-            return None
-        rate = sum(n for n, _ in asks) / max(sum(took for _, took in asks), 1e-9)
-        return rate * eval_s >= max(1, self._workers) / studies
+        return max(asks) / eval_s if asks and eval_s else None
 
     def target(self, study_id: int, studies: int) -> int:
         """Designs an asynchronous study holds outstanding (the driver keeps the budget).
 
         Its share of the queue plus a lead deep enough for its workers to stay busy
         through an ask (:data:`LEAD_MARGIN` times the designs they finish during its
-        slowest recent ask) while its proposer keeps up (:meth:`keeps_up`); one design
-        per worker when it does not, and until its first infill ask is measured.
+        slowest recent ask); one design per worker until its first infill ask is
+        measured, and while its asks take longer than :data:`ASK_BOUND` evaluations.
         """
         workers = max(1, self._workers) / studies
-        if not self.keeps_up(study_id, studies):
+        ask = self.ask_in_evaluations(study_id)
+        if ask is None or ask > ASK_BOUND:
             return math.ceil(workers)
-        took = max(t for _, t in self._ask_s[study_id])
-        finished = workers * took / self._eval_s[study_id]
-        lead = math.ceil(min(workers * MAX_LEAD_PER_WORKER, LEAD_MARGIN * finished))
+        lead = math.ceil(workers * min(MAX_LEAD_PER_WORKER, LEAD_MARGIN * ask))
         return self.queue_share(studies) + lead
 
     def reconcile(
@@ -401,7 +397,7 @@ class OptimizerService:
             asked = asking.result()
             if asked.infill:
                 recent = self._ask_s.get(study.id, [])[1 - RECENT_ASKS:]
-                self._ask_s[study.id] = [*recent, (asked.infill, took)]
+                self._ask_s[study.id] = [*recent, took]
             if asked.eval_s:
                 self._eval_s[study.id] = asked.eval_s
             self._apply(study, asked)

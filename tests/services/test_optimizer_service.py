@@ -142,20 +142,20 @@ def test_branin_with_asks_slower_than_its_evaluations_asks_one_design_per_worker
     assert min(f) <= 1.01 * 0.397887
 
 
-def test_the_lead_covers_an_ask_only_while_the_proposer_keeps_up(store, pool):
+def test_the_lead_covers_an_ask_unless_asks_take_many_evaluations(store, pool):
     service = OptimizerService(store, pool)
     service._workers = 8
     assert service.target(1, 1) == 8  # one design per worker until the proposer is measured
     service._eval_s[1] = 1.0
-    service._ask_s[1] = [(16, 1.0), (16, 2.0)]  # 10.7 designs a second against 8
-    assert service.target(1, 1) == 16 + 2 * 8 * 2.0  # what finishes in the slowest ask, x2
-    service._ask_s[1] = [(16, 0.5)]
-    assert service.target(1, 1) == 16 + 8  # LEAD_MARGIN x 4 designs, rounded up
-    service._ask_s[1] = [(400, 5.0)]  # 40 designs finish during the ask: 80 with the margin
+    service._ask_s[1] = [1.0, 2.0]
+    assert service.target(1, 1) == 16 + 2 * 8 * 2  # share + twice what ends in the slowest ask
+    service._ask_s[1] = [0.3]
+    assert service.target(1, 1) == 16 + 5  # 2 x 2.4 designs, rounded up
+    service._ask_s[1] = [10.0]
     assert service.target(1, 1) == 16 + 8 * 8  # at most 8 per worker
-    service._ask_s[1] = [(6, 2.0)]  # 3 designs a second against 8: it cannot keep up
-    assert service.target(1, 1) == 8  # one design per worker
-    assert service.target(1, 2) == 4  # two studies share the workers
+    assert service.target(1, 2) == 8 + 4 * 8  # two studies share the workers
+    service._eval_s[1] = 0.01  # asks of 1000 evaluations: one design per worker
+    assert service.target(1, 1) == 8 and service.target(1, 2) == 4
 
 
 def test_the_papers_stopping_rule_is_available_by_name(store, pool):
