@@ -496,35 +496,45 @@ class Store:
             )
             return list(rows)
 
-    def outstanding(self) -> list[Evaluation]:
-        """Pending and running evaluations of active studies and single analyses."""
+    def outstanding(self, submitted: bool = False) -> list[Evaluation]:
+        """Pending and running evaluations of active studies and single analyses (with
+        ``submitted``, only those enqueued at least once)."""
         with self.read() as session:
             active = select(Study.id).where(Study.state.in_(ACTIVE_STUDY))
-            rows = session.scalars(
-                select(Evaluation)
-                .where(
-                    Evaluation.state.in_(OUTSTANDING),
-                    (Evaluation.study_id.is_(None)) | (Evaluation.study_id.in_(active)),
-                )
-                .order_by(Evaluation.id)
-            )
+            where = [
+                Evaluation.state.in_(OUTSTANDING),
+                (Evaluation.study_id.is_(None)) | (Evaluation.study_id.in_(active)),
+            ]
+            if submitted:
+                where.append(Evaluation.job_id.is_not(None))
+            rows = session.scalars(select(Evaluation).where(*where).order_by(Evaluation.id))
             return list(rows)
 
-    def unsubmitted(self) -> list[Evaluation]:
+    def unsubmitted(self, take=None) -> list[Evaluation]:
         """Pending evaluations never enqueued, of active studies and single analyses, oldest
-        first."""
+        first; with ``take`` (study id or None -> how many of its rows), only as many of
+        each study's (all the single analyses): a study's long wait in the store is not
+        read whole every pass."""
         with self.read() as session:
             active = select(Study.id).where(Study.state.in_(ACTIVE_STUDY))
-            rows = session.scalars(
-                select(Evaluation)
-                .where(
-                    Evaluation.state == EvaluationState.PENDING,
-                    Evaluation.job_id.is_(None),
-                    (Evaluation.study_id.is_(None)) | (Evaluation.study_id.in_(active)),
-                )
-                .order_by(Evaluation.id)
+            where = (
+                Evaluation.state == EvaluationState.PENDING,
+                Evaluation.job_id.is_(None),
+                (Evaluation.study_id.is_(None)) | (Evaluation.study_id.in_(active)),
             )
-            return list(rows)
+            if take is None:
+                query = select(Evaluation).where(*where)
+            else:
+                ids = session.execute(select(Evaluation.id, Evaluation.study_id).where(*where)
+                                      .order_by(Evaluation.id)).all()
+                chosen = []
+                for evaluation_id, study_id in ids:
+                    if study_id is None or take.get(study_id, 0) > 0:
+                        chosen.append(evaluation_id)
+                        if study_id is not None:
+                            take[study_id] -= 1
+                query = select(Evaluation).where(Evaluation.id.in_(chosen))
+            return list(session.scalars(query.order_by(Evaluation.id)))
 
     def mark_submitted(self, submitted: list[tuple[int, str]]) -> None:
         """Record, in one transaction, that each (evaluation id, job id) was enqueued as

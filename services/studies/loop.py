@@ -79,6 +79,10 @@ MAX_LEAD_PER_WORKER = 8
 ASK_BOUND = 4 * MAX_LEAD_PER_WORKER
 #: Infill asks whose times measure a study's proposer.
 RECENT_ASKS = 3
+#: A study's summary alone (results arrived, no designs wanted) is rebuilt at most this
+#: often, s: each rebuild reads the study's evaluations and refits its models, which for
+#: a long initial design would otherwise take the loop's time from every result.
+SUMMARY_EVERY_S = 2.0
 #: Evaluations whose median wall time measures a study's evaluation time.
 RECENT = 16
 #: While the proposer works, the loop looks for its answer this often, s.
@@ -328,26 +332,24 @@ class OptimizerService:
         ended = ended or {}
         changed = self.collect([(self._jobs[j], s) for j, s in ended.items() if j in self._jobs])
         if full:
-            outstanding = [e for e in self.store.outstanding() if self._drives(e.study_id)]
+            outstanding = [e for e in self.store.outstanding(submitted=True)
+                           if self._drives(e.study_id)]
             self._jobs = {e.job_id: e for e in outstanding if e.job_id}
             states = self.backend.states(list(self._jobs))
             changed |= self.collect([(e, states[j]) for j, e in self._jobs.items()])
         return changed
 
-    def enqueue(self, studies: int) -> None:
+    def enqueue(self, studies: list[Study]) -> None:
         """Enqueue evaluations never enqueued, oldest first, within each study's share.
 
         So one study's long initial design does not hold back the others'
-        proposals (single analyses are always enqueued at once).
+        proposals (single analyses are always enqueued at once); only the rows
+        that fit in a share are read from the store.
         """
-        share = self.queue_share(studies)
+        share = self.queue_share(len(studies) or 1)
         queued = Counter(e.study_id for e in self._jobs.values())
-        rows = []
-        for e in self.store.unsubmitted():
-            if self._drives(e.study_id) and (e.study_id is None or queued[e.study_id] < share):
-                rows.append(e)
-                queued[e.study_id] += 1
-        self.submit(rows)
+        take = {s.id: share - queued[s.id] for s in studies if queued[s.id] < share}
+        self.submit(self.store.unsubmitted(take))
 
     def _say_if_no_worker(self, studies: list[Study]) -> None:
         """Put in each active study's message that no live worker serves the queue (a
@@ -383,8 +385,9 @@ class OptimizerService:
         The proposer gets the study when it wants designs (synchronous: nothing
         outstanding; asynchronous: fewer outstanding than its share of the queue
         plus its lead, out of ``studies`` active ones: :meth:`target`) or, for the summary,
-        when results arrived since its last look. A study whose last ask had
-        nothing to propose waits for results.
+        when results arrived since its last look (at most every
+        :data:`SUMMARY_EVERY_S`). A study whose last ask had nothing to propose
+        waits for results.
         """
         if study.state == StudyState.QUEUED:
             self.store.set_study_state(study.id, StudyState.RUNNING)
@@ -417,6 +420,9 @@ class OptimizerService:
             want = max(0, self.target(study.id, studies) - outstanding)
         if not (want or fresh or not study.summary):
             return
+        since = time.monotonic() - self._asked_at.get(study.id, -math.inf)
+        if not want and study.summary and since < SUMMARY_EVERY_S:
+            return  # its summary alone, at most every SUMMARY_EVERY_S: looked at again then
         self._changed.discard(study.id)
         evaluations = self.store.study_evaluations(study.id)
         batch_size = study.batch_size
@@ -504,7 +510,7 @@ class OptimizerService:
                 self._asks.pop(study.id, None)
                 message = f"{type(err).__name__}: {err}"
                 self.store.set_study_state(study.id, StudyState.FAILED, message)
-        self.enqueue(len(studies) or 1)
+        self.enqueue(studies)
         return True
 
     def active(self) -> bool:
