@@ -1,12 +1,16 @@
 """One contract suite over both job transports: the embedded pool and RQ on a real Redis."""
 
+import contextlib
+import threading
 import time
 import uuid
 
 import pytest
+from redis import Redis
+from redis.exceptions import RedisError
 from service_helpers import wait_for
 
-from services.transport import EmbeddedBackend, Job, RQBackend
+from services.transport import EmbeddedBackend, Job, RQBackend, redis_server
 
 TERMINAL = ("finished", "failed", "lost")
 
@@ -83,3 +87,44 @@ def test_reports_live_workers_and_depth(backend):
     assert backend.workers() == 2
     assert backend.depth() >= 0
     backend.ping()
+
+
+def test_a_worker_takes_four_round_trips_from_a_job_to_its_announcement(processes, tmp_path):
+    # each round trip is a wake-up of Redis and of the worker, the queue overhead of a
+    # short job on a loaded machine: the fetch, one heartbeat, one transaction of
+    # bookkeeping, the announcement (RQ alone makes nine)
+    server = redis_server.start_server()
+    try:
+        backend = RQBackend(server.url, "trips", job_function="faulty_jobs.evaluate")
+        processes.worker(server.url, "trips", tmp_path / "worker.log")
+        wait_for(lambda: backend.workers() == 1, what="a live worker")
+        monitor = Redis.from_url(server.url).monitor()
+        monitor.__enter__()
+        seen = []
+
+        def read():
+            with contextlib.suppress(RedisError):
+                for command in monitor.listen():
+                    seen.append(command)
+
+        threading.Thread(target=read, daemon=True).start()
+        time.sleep(0.2)
+        backend.submit([job(1)])
+        assert settle(backend, [job(1).id])[job(1).id].status == "finished"
+        time.sleep(0.2)
+        worker_port = next(c["client_port"] for c in seen  # the one that announced
+                           if c["command"].startswith(f"RPUSH {backend.notify_key}"))
+        mine = [c["command"].split()[0] for c in seen if c["client_port"] == worker_port]
+        fetch = next(i for i, c in enumerate(mine) if c == "HGETALL")
+        announce = next(i for i, c in enumerate(mine) if c == "RPUSH" and i > fetch)
+        trips, in_transaction = 0, False
+        for command in mine[fetch:announce + 1]:
+            if command == "MULTI":
+                in_transaction = True
+            elif command == "EXEC":
+                in_transaction = False
+            if not in_transaction:
+                trips += 1
+        assert trips == 4, mine[fetch:announce + 1]
+    finally:
+        server.stop()
