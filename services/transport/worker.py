@@ -119,11 +119,12 @@ class RotorWorker(SimpleWorker):
         if self._performing is not None and self._performing == self._stopped_job_id:
             raise JobStopped(f"job {self._performing} stopped on request")
 
-    # Round trips around a job: RQ makes eight between taking a job and the
+    # Round trips around a job: RQ makes nine from its fetch of a job to the
     # announcement of its end (the heartbeat's three commands, the execution's and the
     # job's bookkeeping in two transactions, the job's heartbeat after it returns); each
     # waits for Redis and then for this process to be scheduled again, which on a loaded
-    # machine is most of a short job's queue overhead. These make it four.
+    # machine is most of a short job's queue overhead. These make it four: the fetch,
+    # one heartbeat, one transaction, the announcement.
 
     def heartbeat(self, timeout=None, pipeline=None):
         """RQ's worker heartbeat, in one round trip when no pipeline is given, and none
