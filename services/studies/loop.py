@@ -309,12 +309,16 @@ class OptimizerService:
 
         Its share of the queue plus a lead deep enough for its workers to stay busy
         through an ask (:data:`LEAD_MARGIN` times the designs they finish during its
-        slowest recent ask); one design per worker until its first infill ask is
-        measured, and while its asks take longer than :data:`ASK_BOUND` evaluations.
+        slowest recent ask); one design per worker while its asks take longer than
+        :data:`ASK_BOUND` evaluations, and one more until its first infill ask is
+        measured (that ask, of a design per worker, then starts when a worker's
+        worth of the initial design is left to run).
         """
         workers = max(1, self._workers) / studies
         ask = self.ask_in_evaluations(study_id)
-        if ask is None or ask > ASK_BOUND:
+        if ask is None:
+            return math.ceil(workers) + 1  # its first ask starts once a wave has finished
+        if ask > ASK_BOUND:
             return math.ceil(workers)
         lead = math.ceil(workers * min(MAX_LEAD_PER_WORKER, LEAD_MARGIN * ask))
         return self.queue_share(studies) + lead
@@ -418,6 +422,10 @@ class OptimizerService:
             want = 0 if outstanding else 1
         else:
             want = max(0, self.target(study.id, studies) - outstanding)
+            if want and self.ask_in_evaluations(study.id) is None:
+                # its first infill ask, while its initial design runs: a design per
+                # worker rather than the one missing when it starts
+                want = max(want, math.ceil(max(1, self._workers) / studies))
         if not (want or fresh or not study.summary):
             return
         since = time.monotonic() - self._asked_at.get(study.id, -math.inf)

@@ -145,7 +145,7 @@ def test_branin_with_asks_slower_than_its_evaluations_asks_one_design_per_worker
 def test_the_lead_covers_an_ask_unless_asks_take_many_evaluations(store, pool):
     service = OptimizerService(store, pool)
     service._workers = 8
-    assert service.target(1, 1) == 8  # one design per worker until the proposer is measured
+    assert service.target(1, 1) == 8 + 1  # a design per worker, and one, until measured
     service._eval_s[1] = 1.0
     service._ask_s[1] = [1.0, 2.0]
     assert service.target(1, 1) == 16 + 2 * 8 * 2  # share + twice what ends in the slowest ask
