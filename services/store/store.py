@@ -512,9 +512,9 @@ class Store:
 
     def unsubmitted(self, take=None) -> list[Evaluation]:
         """Pending evaluations never enqueued, of active studies and single analyses, oldest
-        first; with ``take`` (study id or None -> how many of its rows), only as many of
-        each study's (all the single analyses): a study's long wait in the store is not
-        read whole every pass."""
+        first; with ``take`` (study id -> how many of its rows; counted down here), only
+        as many of each of those studies' rows, and every single analysis: a study's
+        long wait in the store is not read whole every pass."""
         with self.read() as session:
             active = select(Study.id).where(Study.state.in_(ACTIVE_STUDY))
             where = (
