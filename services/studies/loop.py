@@ -67,16 +67,22 @@ LEASE = "optimizer"
 #: one running and one waiting for each worker, so that a worker finishing a job finds
 #: the next one while the proposer asks for more.
 QUEUED_PER_WORKER = 2
-#: An asynchronous study also holds, pending in the store, the designs its workers will
-#: want while an ask runs: its workers times LEAD_MARGIN times ask time / evaluation
-#: time (the margin for an ask slower than the last ones), at most MAX_LEAD_PER_WORKER
-#: each. Designs proposed ahead are chosen without the results still to come, so a
-#: study never holds more than 1/LEAD_BUDGET_DIVISOR of the evaluations its budget has
-#: left outstanding (but always one per worker): a short study of cheap evaluations
-#: keeps learning between proposals instead of spending its budget blind.
+#: An asynchronous study also holds, pending in the store, the designs its workers take
+#: while its next ask runs: LEAD_MARGIN times what they finish during the slowest of
+#: its recent asks, at most MAX_LEAD_PER_WORKER each. A study whose asks take longer
+#: than ASK_BOUND of its evaluations holds one design per worker and no lead: such a
+#: lead would cover at most a quarter of an ask, so its workers idle through its asks
+#: anyway, and a deeper one would only propose more designs without the results still
+#: to come (a Branin study of millisecond evaluations and asks of a second).
 LEAD_MARGIN = 2.0
 MAX_LEAD_PER_WORKER = 8
-LEAD_BUDGET_DIVISOR = 4
+ASK_BOUND = 4 * MAX_LEAD_PER_WORKER
+#: Infill asks whose times measure a study's proposer.
+RECENT_ASKS = 3
+#: A study's summary alone (results arrived, no designs wanted) is rebuilt at most this
+#: often, s: each rebuild reads the study's evaluations and refits its models, which for
+#: a long initial design would otherwise take the loop's time from every result.
+SUMMARY_EVERY_S = 2.0
 #: Evaluations whose median wall time measures a study's evaluation time.
 RECENT = 16
 #: While the proposer works, the loop looks for its answer this often, s.
@@ -93,6 +99,12 @@ class Asked:
     summary: Summary
     step: Proposal | Finished | None
     eval_s: float | None
+
+    @property
+    def infill(self) -> int:
+        """Designs an EGO run proposed (0 for an initial design, a sweep or no proposal)."""
+        step = self.step
+        return len(step.X) if isinstance(step, Proposal) and step.batch > 0 else 0
 
 
 def propose(spec: StudySpec, evaluations: list[Evaluation], want: int,
@@ -286,15 +298,30 @@ class OptimizerService:
         worker, shared among ``studies`` active studies (at least one each)."""
         return max(1, math.ceil(QUEUED_PER_WORKER * max(1, self._workers) / studies))
 
-    def lead(self, study_id: int, studies: int) -> int:
-        """Designs a study's workers take while one of its asks runs (from the longest of
-        its last three asks and the recent evaluations' median time, with
-        :data:`LEAD_MARGIN`)."""
-        ask_s, eval_s = max(self._ask_s.get(study_id, [0.0])), self._eval_s.get(study_id)
+    def ask_in_evaluations(self, study_id: int) -> float | None:
+        """The slowest of a study's recent infill asks, in its recent evaluations'
+        median time; None before both are measured."""
+        asks, eval_s = self._ask_s.get(study_id), self._eval_s.get(study_id)
+        return max(asks) / eval_s if asks and eval_s else None
+
+    def target(self, study_id: int, studies: int) -> int:
+        """Designs an asynchronous study holds outstanding (the driver keeps the budget).
+
+        Its share of the queue plus a lead deep enough for its workers to stay busy
+        through an ask (:data:`LEAD_MARGIN` times the designs they finish during its
+        slowest recent ask); one design per worker while its asks take longer than
+        :data:`ASK_BOUND` evaluations, and one more until its first infill ask is
+        measured (that ask, of a design per worker, then starts when a worker's
+        worth of the initial design is left to run).
+        """
         workers = max(1, self._workers) / studies
-        if not (ask_s and eval_s):
-            return math.ceil(workers)  # before the first measures: one more per worker
-        return math.ceil(workers * min(MAX_LEAD_PER_WORKER, LEAD_MARGIN * ask_s / eval_s))
+        ask = self.ask_in_evaluations(study_id)
+        if ask is None:
+            return math.ceil(workers) + 1  # its first ask starts once a wave has finished
+        if ask > ASK_BOUND:
+            return math.ceil(workers)
+        lead = math.ceil(workers * min(MAX_LEAD_PER_WORKER, LEAD_MARGIN * ask))
+        return self.queue_share(studies) + lead
 
     def reconcile(
         self, ended: dict[str, JobState] | None = None, full: bool = True
@@ -309,26 +336,24 @@ class OptimizerService:
         ended = ended or {}
         changed = self.collect([(self._jobs[j], s) for j, s in ended.items() if j in self._jobs])
         if full:
-            outstanding = [e for e in self.store.outstanding() if self._drives(e.study_id)]
+            outstanding = [e for e in self.store.outstanding(submitted=True)
+                           if self._drives(e.study_id)]
             self._jobs = {e.job_id: e for e in outstanding if e.job_id}
             states = self.backend.states(list(self._jobs))
             changed |= self.collect([(e, states[j]) for j, e in self._jobs.items()])
         return changed
 
-    def enqueue(self, studies: int) -> None:
+    def enqueue(self, studies: list[Study]) -> None:
         """Enqueue evaluations never enqueued, oldest first, within each study's share.
 
         So one study's long initial design does not hold back the others'
-        proposals (single analyses are always enqueued at once).
+        proposals (single analyses are always enqueued at once); only the rows
+        that fit in a share are read from the store.
         """
-        share = self.queue_share(studies)
+        share = self.queue_share(len(studies) or 1)
         queued = Counter(e.study_id for e in self._jobs.values())
-        rows = []
-        for e in self.store.unsubmitted():
-            if self._drives(e.study_id) and (e.study_id is None or queued[e.study_id] < share):
-                rows.append(e)
-                queued[e.study_id] += 1
-        self.submit(rows)
+        take = {s.id: share - queued[s.id] for s in studies if queued[s.id] < share}
+        self.submit(self.store.unsubmitted(take))
 
     def _say_if_no_worker(self, studies: list[Study]) -> None:
         """Put in each active study's message that no live worker serves the queue (a
@@ -363,10 +388,10 @@ class OptimizerService:
 
         The proposer gets the study when it wants designs (synchronous: nothing
         outstanding; asynchronous: fewer outstanding than its share of the queue
-        plus its :meth:`lead`, out of ``studies`` active ones, within the
-        :data:`LEAD_BUDGET_DIVISOR` bound) or, for the summary,
-        when results arrived since its last look. A study whose last ask had
-        nothing to propose waits for results.
+        plus its lead, out of ``studies`` active ones: :meth:`target`) or, for the summary,
+        when results arrived since its last look (at most every
+        :data:`SUMMARY_EVERY_S`). A study whose last ask had nothing to propose
+        waits for results.
         """
         if study.state == StudyState.QUEUED:
             self.store.set_study_state(study.id, StudyState.RUNNING)
@@ -376,8 +401,10 @@ class OptimizerService:
                 return
             del self._asks[study.id]
             took = time.monotonic() - self._asked_at[study.id]
-            self._ask_s[study.id] = [*self._ask_s.get(study.id, [])[-2:], took]
             asked = asking.result()
+            if asked.infill:
+                recent = self._ask_s.get(study.id, [])[1 - RECENT_ASKS:]
+                self._ask_s[study.id] = [*recent, took]
             if asked.eval_s:
                 self._eval_s[study.id] = asked.eval_s
             self._apply(study, asked)
@@ -394,13 +421,16 @@ class OptimizerService:
         elif spec.schedule == Schedule.SYNCHRONOUS:
             want = 0 if outstanding else 1
         else:
-            ahead = self.queue_share(studies) + self.lead(study.id, studies)
-            left = spec.budget - sum(counts.values()) + outstanding
-            each_worker = math.ceil(max(1, self._workers) / studies)
-            target = max(each_worker, min(ahead, left // LEAD_BUDGET_DIVISOR))
-            want = max(0, target - outstanding)
+            want = max(0, self.target(study.id, studies) - outstanding)
+            if want and self.ask_in_evaluations(study.id) is None:
+                # its first infill ask, while its initial design runs: a design per
+                # worker rather than the one missing when it starts
+                want = max(want, math.ceil(max(1, self._workers) / studies))
         if not (want or fresh or not study.summary):
             return
+        since = time.monotonic() - self._asked_at.get(study.id, -math.inf)
+        if not want and study.summary and since < SUMMARY_EVERY_S:
+            return  # its summary alone, at most every SUMMARY_EVERY_S: looked at again then
         self._changed.discard(study.id)
         evaluations = self.store.study_evaluations(study.id)
         batch_size = study.batch_size
@@ -468,9 +498,10 @@ class OptimizerService:
         """
         if not self._hold_lease():
             return False
+        self._changed |= self.reconcile(ended, full=False)  # the ended jobs first
         if full:
             self._cancel_stopped()
-        self._changed |= self.reconcile(ended, full)
+            self._changed |= self.reconcile(full=True)
         studies = self._studies(ACTIVE_STUDY)
         if full:
             self._workers = self.backend.workers()
@@ -487,7 +518,7 @@ class OptimizerService:
                 self._asks.pop(study.id, None)
                 message = f"{type(err).__name__}: {err}"
                 self.store.set_study_state(study.id, StudyState.FAILED, message)
-        self.enqueue(len(studies) or 1)
+        self.enqueue(studies)
         return True
 
     def active(self) -> bool:

@@ -31,6 +31,8 @@ HEARTBEAT_S = 1.0
 WORKER_TTL_S = 10.0
 #: Results and failures are kept this long in Redis, s.
 RESULT_TTL_S = 7 * 24 * 3600
+#: Announcements of ended jobs taken from the notification list at once, at most.
+NOTIFY_BATCH = 1000
 #: ``ping`` (the API's ``/health``) gives up on a Redis that does not answer after this, s.
 PROBE_TIMEOUT_S = 1.0
 
@@ -116,7 +118,7 @@ class RQBackend(Backend):
         if not job_ids:
             return {}
         found = self._fetch(job_ids)
-        alive = None
+        beats = None
         out = {}
         for jid, rq_job in zip(job_ids, found, strict=True):
             if rq_job is None:
@@ -137,10 +139,10 @@ class RQBackend(Backend):
                 reason = _last_line(latest.exc_string if latest else None, "job failed")
                 out[jid] = JobState(JobStatus.FAILED, reason=reason)
             elif status == "started":
-                if alive is None:
-                    alive = self.live_workers()
+                if beats is None:
+                    beats = self._heartbeats()
                 overdue = self._overdue(rq_job)
-                if rq_job.worker_name not in alive:
+                if self._dead(rq_job, beats):
                     reason = f"worker {rq_job.worker_name} died"
                     out[jid] = JobState(JobStatus.LOST, reason=reason)
                 elif overdue:
@@ -183,6 +185,22 @@ class RQBackend(Backend):
                 found.append(f"unreadable job hash in Redis ({type(err).__name__})")
         return found
 
+    def _heartbeats(self) -> dict[str, float]:
+        """The last heartbeat of every worker in the set (worker name -> time)."""
+        beats = self._redis(self.connection.zrange, self.heartbeat_key(), 0, -1, withscores=True)
+        return {name.decode(): score for name, score in beats}
+
+    def _dead(self, rq_job, beats: dict[str, float]) -> bool:
+        """Whether the worker running a job is dead: its heartbeat older than
+        ``worker_ttl_s``, or none for ``worker_ttl_s`` since this backend first saw the
+        job running (a Redis restarted with its contents lost has no heartbeat until
+        the workers' next beats, and their jobs are not lost for that)."""
+        beat = beats.get(rq_job.worker_name)
+        if beat is not None:
+            return beat < time.time() - self.worker_ttl_s
+        first = self._started.setdefault(rq_job.id, time.monotonic())
+        return time.monotonic() - first > self.worker_ttl_s
+
     def _overdue(self, rq_job) -> str | None:
         """Why a running job is past its deadline (None while it is not).
 
@@ -209,21 +227,22 @@ class RQBackend(Backend):
                         job_id=rq_job.id)
 
     def wait(self, timeout_s: float) -> dict[str, JobState]:
-        """Block on the notification list until jobs end (or ``timeout_s`` passes)."""
-        if timeout_s <= 0:
-            popped = None
-        else:
+        """The jobs announced ended since the last call, else block on the notification
+        list until one ends (or ``timeout_s`` passes).
+
+        One round trip whatever happens: the announcements already there are taken
+        at once; else the blocking pop returns the first that arrives and the rest
+        are taken by the next call (which the service makes straight after the pass
+        that stores this one).
+        """
+        raws = self._redis(self.connection.lpop, self.notify_key, NOTIFY_BATCH)
+        if not raws and timeout_s > 0:
             popped = self._redis(
                 self.connection.blpop, [self.notify_key], timeout=max(timeout_s, 0.01)
             )
-            if not popped:
-                return {}
-        pipe = self.connection.pipeline()
-        pipe.lrange(self.notify_key, 0, -1)
-        pipe.delete(self.notify_key)
-        rest, _ = self._redis(pipe.execute)
+            raws = [popped[1]] if popped else []
         ended = {}
-        for raw in ([popped[1]] if popped else []) + rest:
+        for raw in raws or []:
             try:
                 note = json.loads(raw)
                 job, output, error = str(note["job"]), note.get("output"), note.get("error")
