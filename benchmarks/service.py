@@ -243,7 +243,11 @@ def throughput(store, url, queue, workers, jobs, busy_s, start):
     try:
         while backend.workers() < workers:
             time.sleep(0.1)
-        running = Running(store, backend, poll_s=0.05)
+        # The service at its default full-pass period (``rotoropt optimizer --poll``):
+        # results are collected as the workers announce them, and a full pass asks
+        # Redis for every outstanding job, which at 20 passes/s takes CPU from the
+        # workers measured.
+        running = Running(store, backend, poll_s=0.5)
         try:
             added = store.add_evaluations(rows(jobs, start=start, options={"busy_s": busy_s}))
             done = wait_done(store, [e.id for e in added])
