@@ -284,8 +284,9 @@ def comparison(res: PaperResults) -> list[tuple[str, float, float]]:
     rows.append(("  its power reduction", pw(best_v) if t3 else nan, -13.91))
     rows.append(("best passive power reduction (last P)", pw(best_p) if t3 else nan, 3.30))
     rows.append(("  its vibration reduction", vib(best_p) if t3 else nan, -30.43))
-    rows.append(("passive trade-off (P2): vibration reduction", vib(trade) if trade else nan,
-                 9.82))
+    name = f"{trade.label}, " if trade else ""
+    rows.append((f"passive trade-off ({name}largest smaller reduction; paper: P2): "
+                 "vibration reduction", vib(trade) if trade else nan, 9.82))
     rows.append(("  its power reduction", pw(trade) if trade else nan, 2.64))
     if t3:
         on_p1 = [p for p in res.sequential if p.blade == best_v.blade]
