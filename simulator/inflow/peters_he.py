@@ -179,13 +179,26 @@ def _gauss_solve(a, b):
 
 
 @njit(cache=True)
+def _harmonics(psi, cm, sm):
+    """cos(m psi) and sin(m psi) for m = 0 .. len(cm) - 1 into ``cm``, ``sm``, by the
+    angle-addition recurrence (one sine and one cosine)."""
+    c1 = math.cos(psi)
+    s1 = math.sin(psi)
+    cm[0] = 1.0
+    sm[0] = 0.0
+    for m in range(1, cm.size):
+        cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
+        sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
+
+
+@njit(cache=True)
 def _velocity(states, r, psi, poly, sin_shape, cos_m, sin_m):
     """Induced inflow at the points (r[i], psi[i]) (module docstring)."""
     n_shapes, n_powers = poly.shape
     n_cos = n_shapes
     top = int(cos_m.max()) if n_cos else 0
     phi = np.empty(n_shapes)
-    cm = np.empty(top + 1)  # cos(m psi), sin(m psi) by the angle-addition recurrence
+    cm = np.empty(top + 1)  # cos(m psi), sin(m psi): _harmonics
     sm = np.empty(top + 1)
     out = np.empty(r.size)
     for i in range(r.size):
@@ -194,13 +207,7 @@ def _velocity(states, r, psi, poly, sin_shape, cos_m, sin_m):
             for k in range(n_powers - 1, -1, -1):
                 value = value * r[i] + poly[s, k]
             phi[s] = value
-        c1 = math.cos(psi[i])
-        s1 = math.sin(psi[i])
-        cm[0] = 1.0
-        sm[0] = 0.0
-        for m in range(1, top + 1):
-            cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
-            sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
+        _harmonics(psi[i], cm, sm)
         total = 0.0
         for k in range(n_cos):
             total += states[k] * phi[k] * cm[int(cos_m[k])]
@@ -226,16 +233,10 @@ def blade_velocity(states, r, psi_b, a, out):
             for k in range(n_powers - 1, -1, -1):
                 value = value * r[i] + poly[s, k]
             phi[i, s] = value
-    cm = np.empty(top + 1)  # cos(m psi), sin(m psi) by the angle-addition recurrence
+    cm = np.empty(top + 1)  # cos(m psi), sin(m psi): _harmonics
     sm = np.empty(top + 1)
     for b in range(psi_b.size):
-        c1 = math.cos(psi_b[b])
-        s1 = math.sin(psi_b[b])
-        cm[0] = 1.0
-        sm[0] = 0.0
-        for m in range(1, top + 1):
-            cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
-            sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
+        _harmonics(psi_b[b], cm, sm)
         for i in range(r.size):
             total = 0.0
             for k in range(n_shapes):
@@ -279,16 +280,10 @@ def state_rates(states, lift, r, w, psi, mu, lambda_total, a, out):
     tau_c = np.zeros(n_cos)
     tau_s = np.zeros(n_sin)
     top = int(cos_m.max()) if n_shapes else 0
-    cm = np.empty(top + 1)  # cos(m psi), sin(m psi) by the angle-addition recurrence
+    cm = np.empty(top + 1)  # cos(m psi), sin(m psi): _harmonics
     sm = np.empty(top + 1)
     for b in range(n_blades):
-        c1 = math.cos(psi[b])
-        s1 = math.sin(psi[b])
-        cm[0] = 1.0
-        sm[0] = 0.0
-        for m in range(1, top + 1):
-            cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1
-            sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1
+        _harmonics(psi[b], cm, sm)
         for k in range(n_cos):
             tau_c[k] += span[b, k] * cm[int(cos_m[k])]
         for k in range(n_sin):
